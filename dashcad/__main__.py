@@ -1,0 +1,3 @@
+from dashcad.cli import main
+
+main()

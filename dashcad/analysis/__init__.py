@@ -1,0 +1,1 @@
+"""Analyses over built designs: print estimates, metrics, diffs."""

@@ -1,0 +1,48 @@
+"""The ``dashcad`` command: a thin click layer over the library.
+
+Every :class:`~dashcad.errors.DashcadError` becomes a message on stderr and exit code 2;
+nothing a user types produces a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from dashcad import __version__
+from dashcad.errors import DashcadError
+
+
+class DashcadGroup(click.Group):
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except DashcadError as e:
+            click.echo(f"error: {e.render()}", err=True)
+            ctx.exit(2)
+
+
+@click.group(cls=DashcadGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="dashcad")
+@click.option("--params", "params_dir", type=click.Path(file_okay=False), envvar="DASHCAD_PARAMS",
+              help="Folder of designs (default ./params; also $DASHCAD_PARAMS).")
+@click.pass_context
+def cli(ctx: click.Context, params_dir: str | None) -> None:
+    """Parametric CAD, print files and simulation models for compliant manipulators.
+
+    A DESIGN is a name in the params folder (v1 .. v7, v7-wedge, delta-pp, ...) or a path
+    to a YAML file.
+    """
+    ctx.obj = {"params_dir": params_dir}
+
+
+def main() -> None:
+    try:
+        cli(prog_name="dashcad")
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
+        sys.exit(130)
+
+
+from dashcad.cli import build_cmd, params_cmds  # noqa: E402,F401  (register commands)

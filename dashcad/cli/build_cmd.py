@@ -1,0 +1,57 @@
+"""dashcad build."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from dashcad.cli import cli
+from dashcad.cli.progress import Reporter
+
+
+@cli.command("build")
+@click.argument("design")
+@click.option("--out", "out_dir", default="out", show_default=True, type=click.Path(file_okay=False),
+              help="Output folder; the build goes to OUT/<design>/.")
+@click.option("--only", type=click.Choice(["print", "sim"]), help="Build only the print files or the sim model.")
+@click.option("--collision", type=click.Choice(["coacd", "hull"]), default="coacd", show_default=True,
+              help="Collision meshes: CoACD decomposition, or one convex hull per link (fast).")
+@click.option("-j", "--jobs", type=click.IntRange(1, 256), help="Parallel CoACD processes (default: all cores).")
+@click.option("--cache", "cache_dir", type=click.Path(file_okay=False), envvar="DASHCAD_CACHE",
+              help="CoACD cache folder (default: the user's cache folder; also $DASHCAD_CACHE).")
+@click.option("--force", is_flag=True, help="Rebuild even if the outputs are up to date.")
+@click.option("--no-preview", is_flag=True, help="Skip preview.png.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress output.")
+@click.pass_obj
+def build_cmd(obj, design, out_dir, only, collision, jobs, cache_dir, force, no_preview, quiet) -> None:
+    """Build print files (STL, 3MF) and the simulation model (URDF, MJCF) of DESIGN."""
+    from dashcad.build import BuildOptions, build
+    from dashcad.params import load_design
+
+    d = load_design(design, obj["params_dir"])
+    opts = BuildOptions(out_dir=Path(out_dir), only=only, collision=collision, jobs=jobs,
+                        cache_dir=Path(cache_dir) if cache_dir else None, force=force, preview=not no_preview)
+    rep = Reporter(quiet)
+    if not quiet:
+        click.echo(f"building {d.name} ({d.family}) -> {opts.out_dir / d.name}", err=True)
+    try:
+        res = build(d, opts, rep)
+    finally:
+        rep.close()
+    if res.up_to_date:
+        click.echo(f"{d.name}: up to date ({res.out})")
+        return
+    for w in res.warnings:
+        click.echo(f"warning: {w}", err=True)
+    m = res.manifest
+    pr = m["targets"].get("print")
+    if pr:
+        for mat, tot in pr["totals"].items():
+            click.echo(f"  {mat}: {tot['pieces']} pieces, {tot['mass_g']:.0f} g, ~{tot['print_time_h']:.1f} h")
+    sim = m["targets"].get("sim")
+    if sim:
+        click.echo(f"  sim: {sim['model']}, {sim['scene']} ({sim['links']} links, {sim['joints']} joints, "
+                   f"{sim['total_mass_kg'] * 1000:.0f} g)")
+    t = " + ".join(f"{k} {v:.1f} s" for k, v in res.timings.items())
+    click.echo(f"{d.name}: built {res.out} ({t})")

@@ -1,0 +1,119 @@
+"""dashcad list / show / new."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import click
+
+from dashcad.cli import cli
+from dashcad.errors import DashcadError, ParamsError
+from dashcad.params import load_design
+from dashcad.params.resolve import find_design, list_designs, params_dir, shown_path
+from dashcad.params.yamlio import load_yaml
+
+
+@cli.command("list")
+@click.pass_obj
+def list_cmd(obj) -> None:
+    """List the designs in the params folder."""
+    root = params_dir(obj["params_dir"])
+    rows = []
+    for path in list_designs(root):
+        data, _, problems = load_yaml(path, shown_path(path))
+        data = data if isinstance(data, dict) else {}
+        try:
+            family = load_design(path, root).family
+            status = ""
+        except DashcadError:
+            family, status = "?", "  (invalid: run 'dashcad show' for details)"
+        rows.append((path.stem, family, str(data.get("extends", "")), str(data.get("description", "")) + status))
+    if not rows:
+        click.echo(f"no designs in {shown_path(root)}/")
+        return
+    widths = [max(len(r[i]) for r in rows + [("design", "family", "extends", "")]) for i in range(3)]
+    click.echo(f"{'design':<{widths[0]}}  {'family':<{widths[1]}}  {'extends':<{widths[2]}}  description")
+    for r in rows:
+        click.echo(f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:<{widths[2]}}  {r[3]}")
+
+
+def _comment(text: str, line: int | None) -> str:
+    if not text or line is None:
+        return ""
+    lines = text.splitlines()
+    if 0 < line <= len(lines):
+        src = lines[line - 1]
+        m = re.search(r"(?<!['\"\w])#\s?(.*)$", src)
+        return m.group(1).strip() if m else ""
+    return ""
+
+
+def _show(node, path, origins, sources, out, indent=0) -> None:
+    pad = "  " * indent
+    for key, value in node.items():
+        sub = path + (key,)
+        if isinstance(value, dict) and value:
+            out.append(f"{pad}{key}:")
+            _show(value, sub, origins, sources, out, indent + 1)
+            continue
+        shown = json.dumps(value) if not isinstance(value, str) else value
+        file, line = origins.get(sub, ("", None))
+        note = _comment(sources.get(file, ""), line)
+        origin = f"{Path(file).name}:{line}" if file else "default"
+        out.append(f"{pad}{key}: {shown}".ljust(48) + f"  # {origin}" + (f"  {note}" if note else ""))
+
+
+@cli.command("show")
+@click.argument("design")
+@click.option("--json", "as_json", is_flag=True, help="Resolved parameters as JSON.")
+@click.pass_obj
+def show_cmd(obj, design: str, as_json: bool) -> None:
+    """Print a design's resolved parameters, each with the file and line it comes from."""
+    d = load_design(design, obj["params_dir"])
+    plain = d.plain()
+    if as_json:
+        click.echo(json.dumps({"design": d.name, "params_hash": d.params_hash, "params": plain}, indent=1))
+        return
+    chain = " -> ".join(p.stem for p in d.resolved.chain)
+    out = [f"# {d.name}: {d.family}, resolved from {chain}", f"# params hash {d.params_hash[:16]}"]
+    _show(plain, (), d.resolved.origins, d.resolved.sources, out)
+    click.echo("\n".join(out))
+
+
+NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+@cli.command("new")
+@click.argument("name")
+@click.option("--from", "base", required=True, help="The design to start from.")
+@click.pass_obj
+def new_cmd(obj, name: str, base: str) -> None:
+    """Start a new version file NAME.yaml that extends an existing design."""
+    root = params_dir(obj["params_dir"])
+    if not NAME_RE.match(name):
+        raise DashcadError(f"'{name}' is not a usable design name\n  fix:  use letters, digits, '-', '_' or '.'")
+    target = root / f"{name}.yaml"
+    if target.exists():
+        raise DashcadError(f"{shown_path(target)} already exists\n  fix:  pick another name or edit that file")
+    parent = find_design(base, root)
+    load_design(parent, root)  # the base must itself be valid
+    if parent.resolve().parent == root.resolve():
+        extends = parent.stem
+    else:
+        import os
+        extends = os.path.relpath(parent.resolve(), root.resolve())
+    data, _, _ = load_yaml(parent, shown_path(parent))
+    desc = (data or {}).get("description", parent.stem)
+    text = (f"# {name}: a new iteration of {parent.stem}. List only what changes;\n"
+            f"# 'dashcad show {parent.stem}' prints every key with its unit and origin.\n"
+            f"schema_version: 1\nextends: {extends}\ndescription: {json.dumps(str(desc) + f' (from {parent.stem})')}\n")
+    root.mkdir(parents=True, exist_ok=True)
+    target.write_text(text)
+    try:
+        load_design(target, root)
+    except ParamsError:
+        target.unlink()
+        raise
+    click.echo(f"created {shown_path(target)} (extends {extends}); build it with 'dashcad build {name}'")

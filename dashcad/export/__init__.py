@@ -1,0 +1,1 @@
+"""Writers: STL, 3MF, preview, URDF, MJCF, collision meshes, manifest."""

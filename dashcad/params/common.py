@@ -1,0 +1,45 @@
+"""Schema pieces shared by every design family: materials, printers, print settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from dashcad.params.schema import fld
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str = fld(doc="display name")
+    density_g_cm3: float = fld(unit="g/cm^3", gt=0, max=25, doc="solid density")
+    modulus_mpa: float = fld(unit="MPa", gt=0, doc="tensile (Young's) modulus")
+    flow_mm3_s: float = fld(unit="mm^3/s", gt=0, doc="sustained volumetric flow when printing it")
+    color: tuple[float, float, float, float] = fld(doc="RGBA, 0..1, for previews, 3MF and MJCF")
+    flexural_strength_mpa: float | None = fld(None, unit="MPa", gt=0)
+
+
+@dataclass(frozen=True)
+class Printer:
+    name: str = fld()
+    build_volume_mm: tuple[float, float, float] = fld(unit="mm", doc="x, y, z")
+    min_line_mm: float = fld(unit="mm", gt=0, doc="narrowest single extrusion line it prints reliably")
+
+
+@dataclass(frozen=True)
+class PrintSettings:
+    """What the parts are checked against and the print-time/mass model.
+
+    Mass and time follow one model: a part of volume V and surface area A prints a shell of
+    V_shell = min(V, A * perimeters * line_width) solid plus infill * (V - V_shell); the
+    fill factor is that over V; time = extruded volume / the material's flow
+    + layers * layer_time_s, times travel_overhead.
+    """
+
+    printer: str = fld(doc="key into printers")
+    nozzle_mm: float = fld(unit="mm", gt=0, max=2)
+    layer_height_mm: float = fld(unit="mm", gt=0, max=1)
+    line_width_mm: float = fld(unit="mm", gt=0, max=3)
+    perimeters: int = fld(min=1, max=20)
+    infill: float = fld(min=0, max=1, doc="infill fraction of the interior")
+    layer_time_s: float = fld(unit="s", min=0)
+    travel_overhead: float = fld(min=1, max=5, doc="multiplier for travel, retraction, heating")
+    part_spacing_mm: float = fld(unit="mm", min=0, doc="gap between parts on a 3MF plate")

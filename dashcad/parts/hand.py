@@ -1,0 +1,113 @@
+"""Every printed part of a DASH hand, with material, quantity, print orientation and
+where each copy sits in the palm frame."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from manifold3d import Manifold
+
+from dashcad import frames
+from dashcad.layout.finger import FingerLayout, finger_layout
+from dashcad.layout.palm import PalmLayout, palm_layout
+from dashcad.layout.rigid import RigidLayout, rigid_layout
+from dashcad.parts import finger as finger_part
+from dashcad.parts import palm as palm_part
+from dashcad.parts import rigid
+from dashcad.parts.solid import check
+from dashcad.params.hand import ALL_FINGERS, HandParams
+
+# print orientations: part frame -> print frame (before dropping onto the bed)
+UPRIGHT = np.eye(4)  # already z up
+Y_UP = frames.from_rotation(frames.rot_x(90.0))  # part y -> print z
+
+
+@dataclass(frozen=True)
+class Part:
+    name: str
+    solid: Manifold  # part frame, mm
+    material: str  # key into params.materials
+    quantity: int
+    R_print: np.ndarray  # orientation on the bed
+    placements: tuple[np.ndarray, ...]  # T_palm_part of every copy
+    instance_names: tuple[str, ...] = field(default=())
+    note: str = ""
+
+    def print_transform(self) -> np.ndarray:
+        """T_print_part: oriented, resting on z = 0, centred on the bed origin."""
+        lo, hi = _bbox_after(self.solid, self.R_print)
+        centre = (lo + hi) / 2
+        return frames.translation(-centre[0], -centre[1], -lo[2]) @ self.R_print
+
+
+def _bbox_after(solid: Manifold, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    from dashcad.parts.solid import arrays
+    v, _ = arrays(solid)
+    w = frames.apply(T, v)
+    return w.min(axis=0), w.max(axis=0)
+
+
+@dataclass(frozen=True)
+class HandLayout:
+    finger: FingerLayout
+    palm: PalmLayout
+    rigid: RigidLayout
+
+
+def hand_layout(p: HandParams) -> HandLayout:
+    return HandLayout(finger_layout(p.finger, p.sim.mcp_side_at, p.sim.mcp_fwd_at), palm_layout(p), rigid_layout(p))
+
+
+def T_palm_housing(p: HandParams, rl: RigidLayout) -> np.ndarray:
+    return rl.T_palm_housing
+
+
+def T_palm_arm_mount(p: HandParams, rl: RigidLayout) -> np.ndarray:
+    return rl.T_palm_housing @ frames.translation(0.0, -rl.height, 0.0)
+
+
+def T_housing_pulleys(p: HandParams, rl: RigidLayout) -> list[np.ndarray]:
+    _, y, zc = rl.pulley_centre_local(p)
+    w = p.rigid.pulley.width_mm
+    out = []
+    for s in rl.slots:
+        c, si = math.cos(math.radians(s.yaw_deg)), math.sin(math.radians(s.yaw_deg))
+        R = np.array([[c, 0.0, -si], [0.0, 1.0, 0.0], [si, 0.0, c]])
+        out.append(frames.from_rotation(R, (s.x, 0.0, s.z)) @ frames.translation(0.0, y, zc - w / 2))
+    return out
+
+
+def hand_parts(p: HandParams, lay: HandLayout | None = None) -> dict[str, Part]:
+    lay = lay or hand_layout(p)
+    soft, hard = p.soft_material, p.rigid_material
+    T_h = T_palm_housing(p, lay.rigid)
+    parts = [
+        Part("finger", finger_part.finger(lay.finger), soft, 4, UPRIGHT,
+             tuple(lay.palm.T_palm_finger[f] for f in ALL_FINGERS), ALL_FINGERS,
+             "printed upright on its base: channels vertical, crease slots print as bridges"),
+        Part("palm", palm_part.palm(p, lay.palm), soft, 1, Y_UP, (np.eye(4),), ("palm",),
+             "printed standing on its bottom face: finger sockets open upward, passages vertical"),
+        Part("top_plate", rigid.top_plate(p, lay.palm, lay.rigid), hard, 1, Y_UP, (np.eye(4),), ("top_plate",)),
+        Part("motor_housing", rigid.motor_housing(p, lay.rigid), hard, 1, Y_UP, (T_h,), ("motor_housing",),
+             "printed as assembled: pockets open on the bed, chamber on top"),
+        Part("arm_mount", rigid.arm_mount(p, lay.rigid), hard, 1, Y_UP, (T_palm_arm_mount(p, lay.rigid),),
+             ("arm_mount",)),
+        Part("pulley", rigid.pulley(p), hard, 12, UPRIGHT,
+             tuple(T_h @ T for T in T_housing_pulleys(p, lay.rigid)),
+             tuple(f"{s.finger}_m{s.tendon}" for s in lay.rigid.slots)),
+    ]
+    return {part.name: part for part in parts}
+
+
+def envelope(p: HandParams, name: str, lay: HandLayout | None = None) -> Manifold:
+    """A part without its internal cavities (collision input)."""
+    lay = lay or hand_layout(p)
+    if name == "palm":
+        return palm_part.palm(p, lay.palm, cavities=False)
+    if name == "finger":
+        return finger_part.finger(lay.finger, cavities=False)
+    if name == "motor_housing":
+        return rigid.motor_housing(p, lay.rigid, cavities=False)
+    return check(name, hand_parts(p, lay)[name].solid.hull())

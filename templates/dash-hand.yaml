@@ -1,0 +1,162 @@
+# DASH hand template: every value the thesis does not give, as a documented default.
+# Versions in params/ extend this file (v1 directly, later ones through the previous
+# version) and override what the thesis states. Lengths in mm, angles in degrees,
+# masses in g; every key names its unit.
+#
+# ASSUMPTION marks a value that is a design choice of this template, not a thesis fact.
+schema_version: 1
+family: dash_hand
+description: DASH hand template (assumptions only)
+design_space: table_7_1        # check Table 7.1's bounds; 'none' for designs outside them
+
+palm:
+  width_mm: 84                 # overridden by every version
+  height_mm: 84
+  thickness_mm: 36             # ASSUMPTION: room for finger sockets, the thumb socket and passages behind it
+  finger_plane_mm: 10.5        # ASSUMPTION: finger centre plane from the back of the palm
+  socket_clearance_mm: 0.2     # ASSUMPTION: press fit of a finger base into its socket
+  socket_wall_mm: 2.0          # ASSUMPTION
+  bolt_hole_mm: 2.6            # ASSUMPTION: M3 self-tapping into TPE, from the top plate
+  bolt_depth_mm: 10            # ASSUMPTION
+
+fingers:                       # Table 7.1 "ff" is "if" here; positions are (x, y) in the palm frame
+  if: {position_mm: [28, 84], orientation_deg: 0}
+  mf: {position_mm: [0, 84], orientation_deg: 0}
+  rf: {position_mm: [-28, 84], orientation_deg: 0}
+
+thumb:
+  placement: bottom_corner     # bottom_corner (v1-v5) or bottom_centre (v6, v7)
+  inset_mm: 16                 # ASSUMPTION: socket centre from the bottom (and side) edge
+  angle_deg: 0
+
+finger:                        # the four fingers (thumb included) are identical
+  width_mm: 18                 # ASSUMPTION: Table 7.1 varies it but gives no values
+  thickness_mm: 16             # ASSUMPTION: must exceed every fingertip thickness of Table 5.3
+  corner_radius_mm: 2.5        # ASSUMPTION
+  base_height_mm: 10           # ASSUMPTION: the base that plugs into the palm socket
+  mcp: {diameter_mm: 8, height_mm: 8}
+  proximal_length_mm: 45
+  middle_length_mm: 20
+  distal_length_mm: 35
+  pip_crease:
+    width_mm: 8.0              # ASSUMPTION: the thesis gives only the DIP crease width
+    depth_mm: 11.0             # ASSUMPTION: leaves a 5 mm hinge web in a 16 mm finger
+  dip_crease:
+    width_mm: 10.3
+    depth_mm: 11.0             # ASSUMPTION
+  crease_root_radius_mm: 1.0   # ASSUMPTION: rounded slot root against tearing
+  fingertip:
+    shape: round               # round | wedge | flat_pad
+    edge_mm: 3.5
+    thickness_mm: 13.2
+    length_mm: 16              # ASSUMPTION: shaped zone at the end of the distal phalanx
+  tendons:
+    channel_diameter_mm: 1.5   # ASSUMPTION: for ~0.8 mm braided line
+    lateral_offset_mm: 6.5     # ASSUMPTION: abduction/adduction pair at x = +-6.5
+    flexion_offset_mm: 4.5     # ASSUMPTION: MCP flexion channel, palmar distance (v3 moves it out)
+    flexion_lateral_mm: -3.0   # ASSUMPTION
+    curl_offset_mm: 5.8        # ASSUMPTION: curl channel, palmar distance
+    curl_lateral_mm: 2.5       # ASSUMPTION
+    lateral_anchor_mm: 6.0     # ASSUMPTION: anchors staggered so knot pockets do not merge
+    flexion_anchor_mm: 12.0    # ASSUMPTION
+    curl_anchor_mm: 10.0       # ASSUMPTION: past the DIP crease, before the fingertip zone
+    knot_diameter_mm: 4.0      # ASSUMPTION: counterbore on the back of the finger
+    knot_depth_mm: 2.0         # ASSUMPTION
+    passage_clearance_mm: 0.25 # ASSUMPTION: palm passages are 0.5 mm wider than the channels
+
+rigid:
+  motor:                       # Dynamixel XC330-M288-T (thesis §5.3.2, §7.3); 20 x 34 x 26 from the issue
+    model: XC330-M288-T
+    size_mm: [20, 34, 26]      # width x height x depth
+    mass_g: 23                 # ASSUMPTION: manufacturer's datasheet
+    stall_torque_nm: 0.93      # ASSUMPTION: manufacturer's datasheet, 12 V
+    no_load_speed_rpm: 103     # ASSUMPTION: manufacturer's datasheet, 12 V
+    horn_offset_mm: 8          # ASSUMPTION: horn axis below the motor's top face
+  housing:
+    wall_mm: 2.5               # ASSUMPTION
+    clearance_mm: 0.2          # ASSUMPTION
+    floor_mm: 3.0              # ASSUMPTION: between the routing chamber and the pockets
+    chamber_depth_mm: 10       # ASSUMPTION: open chamber where tendons converge onto pulleys
+    pulley_space_mm: 7         # ASSUMPTION: room for the pulley in front of the horn
+    tendon_hole_mm: 2.5        # ASSUMPTION
+    corner_boss_mm: 9          # ASSUMPTION: bolt ears
+    bolt_tap_mm: 2.5           # ASSUMPTION: M3 tapping
+    bolt_depth_mm: 10          # ASSUMPTION
+  top_plate:
+    thickness_mm: 6            # ASSUMPTION
+    bolt_clearance_mm: 3.4     # ASSUMPTION: M3 clearance
+    head_diameter_mm: 6.0      # ASSUMPTION: M3 socket head counterbore
+    head_depth_mm: 3.2         # ASSUMPTION
+  pulley:
+    core_diameter_mm: 12       # ASSUMPTION: sets the motor-angle per tendon-length ratio
+    flange_diameter_mm: 18     # ASSUMPTION
+    flange_mm: 1.2             # ASSUMPTION
+    width_mm: 6                # ASSUMPTION
+    bore_mm: 3.2               # ASSUMPTION
+    horn_bolt_pcd_mm: 8        # ASSUMPTION: horn screw circle
+    horn_bolt_mm: 2.2          # ASSUMPTION: M2 clearance
+    tie_hole_mm: 1.2           # ASSUMPTION
+  arm_mount:
+    arm: xarm6                 # xarm6 (v1-v5) or xarm7 (v6, v7)
+    thickness_mm: 10           # ASSUMPTION
+    flange_pcd_mm: 50          # ASSUMPTION: xArm tool flange, 4 x M6 on a 50 mm circle
+    flange_bolt_mm: 6.6        # ASSUMPTION: M6 clearance
+    flange_head_mm: 11         # ASSUMPTION: M6 socket head counterbore
+    flange_head_depth_mm: 6.5  # ASSUMPTION
+    pilot_diameter_mm: 31.5    # ASSUMPTION: centring recess for the flange
+    pilot_depth_mm: 2          # ASSUMPTION
+    motor_screw_mm: 2.2        # ASSUMPTION: M2 clearance under each motor
+
+soft_material: ninjaflex_edge_83a   # fingers and palm (thesis §5.3.2)
+rigid_material: pla                 # plate, housing, mount, pulleys (thesis §5.3.2)
+materials:
+  ninjaflex_edge_83a:
+    name: NinjaFlex Edge 83A
+    density_g_cm3: 1.19        # ASSUMPTION: manufacturer's data for NinjaFlex TPE
+    modulus_mpa: 10            # ASSUMPTION: order of the manufacturer's tensile modulus; thesis gives none
+    flow_mm3_s: 0.9            # ASSUMPTION: calibrated so v5's four fingers print in ~24 h (§5.4.5)
+    color: [0.92, 0.91, 0.86, 1.0]
+  pla:
+    name: PLA
+    density_g_cm3: 1.24        # ASSUMPTION: typical PLA
+    modulus_mpa: 2346.5        # overridden in params/v1.yaml from the thesis (§4.3)
+    flow_mm3_s: 8.0            # ASSUMPTION: typical bowden printer at 0.2 mm layers
+    color: [0.28, 0.29, 0.32, 1.0]
+
+print:
+  printer: ender3_s1_plus      # §5.3.2 (v1-v5)
+  nozzle_mm: 0.4               # ASSUMPTION
+  layer_height_mm: 0.2         # ASSUMPTION
+  line_width_mm: 0.45          # ASSUMPTION
+  perimeters: 3                # ASSUMPTION
+  infill: 0.25                 # ASSUMPTION: the thesis notes more infill stiffens the fingers
+  layer_time_s: 3              # ASSUMPTION: per-layer overhead (travel, retraction)
+  travel_overhead: 1.25        # ASSUMPTION
+  part_spacing_mm: 8           # ASSUMPTION: gap between parts on a 3MF plate
+printers:
+  ender3_s1_plus: {name: Creality Ender-3 S1 Plus, build_volume_mm: [300, 300, 300], min_line_mm: 0.3}
+  flashforge_creator_pro_2: {name: FlashForge Creator Pro 2, build_volume_mm: [200, 148, 150], min_line_mm: 0.3}
+  ultimaker_s5: {name: Ultimaker S5, build_volume_mm: [330, 240, 300], min_line_mm: 0.3}
+
+sim:
+  timestep_s: 0.001            # ASSUMPTION
+  joint_damping_nms: 0.003     # ASSUMPTION: soft-material hysteresis lumped as viscous damping
+  armature_kgm2: 2.0e-6        # ASSUMPTION: numerical, keeps the stiff tendon servos stable
+  actuator_kp_nm: 1.0          # ASSUMPTION: servo stiffness in motor-side N*m/rad
+  actuator_kv_nms: 0.01        # ASSUMPTION
+  mcp_side_at: 0.333           # ASSUMPTION: the two MCP axes at 1/3 and 2/3 of the cylinder height
+  mcp_fwd_at: 0.667
+  extension_deg: 5             # ASSUMPTION: creases hyper-extend at most this much
+  coacd:                       # measured trade-off, see README "Collision meshes"
+    threshold: 0.1
+    mcts_iterations: 60
+    mcts_max_depth: 2
+    mcts_nodes: 10
+    preprocess_resolution: 50
+    resolution: 2000
+    seed: 0
+    max_hulls: 8
+    timeout_s: 120
+
+reference: {}                  # published results per version (not inputs)
+calibration: null              # Table 5.1 weights, set from v1 on
