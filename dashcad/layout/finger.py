@@ -65,6 +65,8 @@ class FingerLayout:
     def half_t(self) -> float:
         return self.p.thickness_mm / 2
 
+    nozzle_hint = 0.4  # walls next to knot pockets, mm (the print nozzle of the template)
+
     @property
     def channel_r(self) -> float:
         return self.p.tendons.channel_diameter_mm / 2

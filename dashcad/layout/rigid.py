@@ -121,7 +121,9 @@ def rigid_layout(p: HandParams) -> RigidLayout:
     x0, x1, z0, z1 = x0 - cx, x1 - cx, z0 - cz, z1 - cz
     er = h.corner_boss_mm / 2
     # bolt ears on the two x sides, near the corners: they add nothing to the depth (z)
-    ears = tuple((x, z) for x in (x0 - er / 2, x1 + er / 2) for z in (z0 + er, z1 - er))
+    # (clear of the footprint's rounded corners: no near-tangent intersections)
+    # (offset 0.42 r, not r/2: a circle vertex at 120 deg would land exactly on the wall)
+    ears = tuple((x, z) for x in (x0 - 0.42 * er, x1 + 0.42 * er) for z in (z0 + er + 4.0, z1 - er - 4.0))
     height = h.chamber_depth_mm + h.floor_mm + sy
     T = frames.translation(0.0, -p.rigid.top_plate.thickness_mm, p.palm.thickness_mm / 2)
 

@@ -55,6 +55,9 @@ def validate(resolved: Resolved, shown: str) -> Any:
         raise ParamsError([Problem(file, "family", family, f"must be one of {', '.join(FAMILIES)}",
                                    "extend a template from templates/ (they set the family)", line)])
     cls, rules = _schema(family)
+    if family == "dash_hand":
+        from dashcad.params.hand_rules import check_design_space_raw
+        check_design_space_raw(resolved.data, ctx)
     params = build(cls, resolved.data, (), ctx)
     if params is not MISSING:
         rules(params, ctx)

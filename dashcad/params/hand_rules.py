@@ -31,7 +31,6 @@ def check_hand(p: HandParams, ctx: Ctx) -> None:
     _keys(p, ctx)
     if len(ctx.problems) > n0:
         return  # the geometry rules need the keys
-    _design_space(p, ctx)
     _creases(p, ctx)
     _mcp(p, ctx)
     _channels(p, ctx)
@@ -61,22 +60,35 @@ def _keys(p: HandParams, ctx: Ctx) -> None:
                     f"use one of: {', '.join(p.printers)}")
 
 
-def _design_space(p: HandParams, ctx: Ctx) -> None:
-    if p.design_space is not DesignSpace.TABLE_7_1:
+def check_design_space_raw(data: dict, ctx: Ctx) -> None:
+    """Table 7.1's bounds, on the raw values: runs even when other keys have type errors,
+    so range problems are reported together with them."""
+    if data.get("design_space") != DesignSpace.TABLE_7_1.value:
         return
     fix = "stay inside Table 7.1's bounds, or set 'design_space: none' for a design outside it"
+
+    def num(*path):
+        node = data
+        for k in path:
+            node = node.get(k) if isinstance(node, dict) else None
+        return node if isinstance(node, int | float) and not isinstance(node, bool) else None
+
     for path, (lo, hi) in TABLE_7_1.items():
-        v = getattr(getattr(p, path[0]), path[1])
-        if not lo <= v <= hi:
+        v = num(*path)
+        if v is not None and not lo <= v <= hi:
             ctx.problem(path, v, f"Table 7.1 design space: between {lo} and {hi} mm", fix)
+    fingers = data.get("fingers") if isinstance(data.get("fingers"), dict) else {}
     for fid, ((x0, y0), (x1, y1)) in TABLE_7_1_POS.items():
-        x, y = p.fingers[fid].position_mm
-        if not (x0 <= x <= x1 and y0 <= y <= y1):
-            ctx.problem(("fingers", fid, "position_mm"), [x, y],
-                        f"Table 7.1 design space: x in [{x0}, {x1}], y in [{y0}, {y1}] mm", fix)
+        m = fingers.get(fid) if isinstance(fingers.get(fid), dict) else {}
+        pos = m.get("position_mm")
+        if isinstance(pos, list) and len(pos) == 2 and all(isinstance(c, int | float) for c in pos):
+            x, y = pos
+            if not (x0 <= x <= x1 and y0 <= y <= y1):
+                ctx.problem(("fingers", fid, "position_mm"), pos,
+                            f"Table 7.1 design space: x in [{x0}, {x1}], y in [{y0}, {y1}] mm", fix)
         lo, hi = TABLE_7_1_ORI[fid]
-        o = p.fingers[fid].orientation_deg
-        if not lo <= o <= hi:
+        o = num("fingers", fid, "orientation_deg")
+        if o is not None and not lo <= o <= hi:
             ctx.problem(("fingers", fid, "orientation_deg"), o, f"Table 7.1 design space: between {lo} and {hi} deg", fix)
 
 

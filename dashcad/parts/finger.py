@@ -22,7 +22,7 @@ from manifold3d import Manifold
 from dashcad.layout.finger import LINKS, Channel, FingerLayout
 from dashcad.parts.fingertip import fingertip
 from dashcad.parts.primitives import (
-    box, cylinder_y, cylinder_z, difference, prism_z, rounded_rect, union,
+    box, cylinder_y, cylinder_z, difference, prism_z, rounded_rect, segments, union,
 )
 from dashcad.parts.solid import check
 
@@ -41,10 +41,8 @@ def crease_slot(fl: FingerLayout, crease, z_centre: float) -> Manifold:
     z0, z1 = z_centre - w / 2, z_centre + w / 2
     parts = [box(-x, x, y_out, y_root - r, z0, z1), box(-x, x, y_out, y_root, z0 + r, z1 - r)]
     if r > 1e-6:
-        from manifold3d import Manifold as M
-        from dashcad.parts.primitives import segments
         for zc in (z0 + r, z1 - r):
-            c = M.cylinder(2 * x, r, circular_segments=segments(2 * r)).rotate((0.0, 90.0, 0.0))
+            c = Manifold.cylinder(2 * x, r, circular_segments=segments(2 * r)).rotate((0.0, 90.0, 0.0))
             parts.append(c.translate((-x, y_root - r, zc)))
     return union(parts)
 
@@ -53,14 +51,31 @@ def channel_bore(fl: FingerLayout, ch: Channel, z0: float, z1: float) -> Manifol
     return cylinder_z(fl.p.tendons.channel_diameter_mm, z0, z1, ch.x, ch.y)
 
 
+def knot_direction(ch: Channel) -> str:
+    """Which face a channel's knot hole opens on: the side for the abduction pair (their
+    channels run along the side faces' flat middle), the back for the others."""
+    return {"lateral_pos": "+x", "lateral_neg": "-x"}.get(ch.name, "+y")
+
+
 def knot_hole(fl: FingerLayout, ch: Channel, z: float) -> Manifold:
-    """Cross-hole from the channel's end to the back, with a counterbore for the knot."""
+    """Cross-hole from the channel's end to the surface, with a counterbore for the knot."""
     t = fl.p.tendons
-    top = fl.half_t + 1.0
-    return union([
-        cylinder_y(t.channel_diameter_mm, ch.y, top, ch.x, z),
-        cylinder_y(t.knot_diameter_mm, fl.half_t - t.knot_depth_mm, top, ch.x, z),
-    ])
+    d = knot_direction(ch)
+    if d == "+y":
+        top = fl.half_t + 1.0
+        return union([
+            cylinder_y(t.channel_diameter_mm, ch.y, top, ch.x, z),
+            cylinder_y(t.knot_diameter_mm, fl.half_t - t.knot_depth_mm, top, ch.x, z),
+        ])
+    sign = 1.0 if d == "+x" else -1.0
+    out = fl.half_w + 1.0
+    def bore(dia, x_from):  # along x from |x_from| outward
+        c = Manifold.cylinder(out - x_from, dia / 2, circular_segments=segments(dia)).rotate((0.0, 90.0, 0.0))
+        c = c.translate((x_from, 0.0, 0.0))
+        return (c if sign > 0 else c.mirror((1.0, 0.0, 0.0))).translate((0.0, ch.y, z))
+    # the counterbore's floor stays a wall clear of the channel it joins (no knife edge)
+    floor = max(fl.half_w - t.knot_depth_mm, abs(ch.x) + fl.channel_r + 2 * fl.nozzle_hint)
+    return union([bore(t.channel_diameter_mm, abs(ch.x)), bore(t.knot_diameter_mm, floor)])
 
 
 def _channels(fl: FingerLayout, link: str, length: float) -> list[Manifold]:

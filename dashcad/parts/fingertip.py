@@ -48,7 +48,11 @@ def fingertip(p: Finger, z0: float, z1: float) -> Manifold:
         pieces.append(hull(np.vstack([slab_points(start, z0), dome[dome[:, 2] >= z1 - t / 2 - 1e-9]])))
     elif tip.shape is FingertipShape.WEDGE:
         e = tip.edge_mm
-        edge = rounded_rect(p.width_mm, e, e / 2 - 1e-3, 0.0, p.thickness_mm / 2 - e / 2)
+        # the edge's rounded corners sit on the same centres as the section's, so the
+        # sides taper inward toward the edge instead of overhanging it (no knife corners)
+        re = e / 2 - 1e-3
+        width = p.width_mm - 2 * max(0.0, min(p.corner_radius_mm, t / 2) - re)
+        edge = rounded_rect(width, e, re, 0.0, p.thickness_mm / 2 - e / 2)
         pieces.append(hull(np.vstack([slab_points(start, z0), slab_points(edge, z1)])))
     else:  # flat pad with rounded end
         r = tip.edge_mm

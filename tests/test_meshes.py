@@ -1,0 +1,59 @@
+"""Mesh validity, parametrised over every design in params/ and every part it prints:
+each STL, read back from its bytes, is one watertight, winding-consistent, positive-volume
+body (trimesh and manifold3d agree), has no wall thinner than the nozzle, fits the
+printer and lies flat on z = 0."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+import trimesh
+from conftest import ALL_DESIGNS, design, printed_parts_of
+
+from dashcad.analysis.meshcheck import report, wall_thickness
+from dashcad.export.printfiles import fits
+from dashcad.export.stl import stl_bytes
+
+CASES = [(d, part) for d in ALL_DESIGNS for part in sorted(printed_parts_of(d))]
+
+
+def _reloaded(name, part):
+    pp = printed_parts_of(name)[part]
+    return pp, trimesh.load(io.BytesIO(stl_bytes(pp.vertices, pp.faces)), file_type="stl")
+
+
+@pytest.mark.parametrize("name, part", CASES)
+def test_stl_is_one_valid_body(name, part):
+    pp, tm = _reloaded(name, part)
+    r = report(tm.vertices, tm.faces)
+    assert r.watertight and r.winding_consistent, r
+    assert r.volume_mm3 > 0 and r.bodies_trimesh == 1 and r.bodies_manifold == 1, r
+    assert r.manifold_status == "NoError"
+    assert r.volume_mm3 == pytest.approx(pp.volume_mm3, rel=1e-4)  # float32 round trip
+
+
+@pytest.mark.parametrize("name, part", CASES)
+def test_no_wall_thinner_than_the_nozzle(name, part):
+    p = design(name).params
+    pp, tm = _reloaded(name, part)
+    t = wall_thickness(tm.vertices, tm.faces)
+    allowed = np.zeros(len(t), dtype=bool)
+    for region in getattr(pp, "thin_regions", ()):  # declared living hinges (delta parts)
+        allowed |= region.contains(tm.triangles_center)
+    worst = np.argmin(np.where(allowed, np.inf, t))
+    assert t[worst] >= p.print.nozzle_mm, (
+        f"{part}: {t[worst]:.3f} mm wall at {tm.triangles_center[worst].round(2)} (nozzle {p.print.nozzle_mm})")
+
+
+@pytest.mark.parametrize("name, part", CASES)
+def test_fits_the_printer_and_lies_flat(name, part):
+    p = design(name).params
+    pp, tm = _reloaded(name, part)
+    printer = p.printers[p.print.printer]
+    assert fits(pp.bbox_mm, printer.build_volume_mm)
+    lo = tm.bounds[0]
+    assert lo[2] == pytest.approx(0.0, abs=1e-6)
+    on_bed = (np.abs(tm.triangles_center[:, 2]) < 1e-6) & (tm.face_normals[:, 2] < -0.999)
+    assert tm.area_faces[on_bed].sum() > 20.0, "a part must rest on a face, not an edge or a point"
