@@ -40,6 +40,11 @@ def render(items: list[Item], width: int = 640, height: int = 480, azimuth: floa
     spec.visual.headlight.diffuse = [0.55, 0.55, 0.55]
     spec.visual.headlight.specular = [0.1, 0.1, 0.1]
     spec.visual.rgba.haze = [1, 1, 1, 1]
+    sky = spec.add_texture()
+    sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
+    sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
+    sky.rgb1, sky.rgb2 = [1, 1, 1], [0.82, 0.86, 0.92]
+    sky.width, sky.height = 64, 384
     lo = np.min([it.vertices.min(axis=0) for it in items], axis=0) / 1000
     hi = np.max([it.vertices.max(axis=0) for it in items], axis=0) / 1000
     centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo))

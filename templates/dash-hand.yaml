@@ -39,7 +39,7 @@ finger:                        # the four fingers (thumb included) are identical
   middle_length_mm: 20
   distal_length_mm: 35
   pip_crease:
-    width_mm: 8.0              # ASSUMPTION: the thesis gives only the DIP crease width
+    width_mm: 12.0             # ASSUMPTION: the thesis gives only the DIP crease width
     depth_mm: 11.0             # ASSUMPTION: leaves a 5 mm hinge web in a 16 mm finger
   dip_crease:
     width_mm: 10.3
@@ -72,6 +72,7 @@ rigid:
     stall_torque_nm: 0.93      # ASSUMPTION: manufacturer's datasheet, 12 V
     no_load_speed_rpm: 103     # ASSUMPTION: manufacturer's datasheet, 12 V
     horn_offset_mm: 8          # ASSUMPTION: horn axis below the motor's top face
+    reflected_inertia_kgm2: 5.0e-4  # ASSUMPTION: rotor inertia x 288^2 gear ratio, seen at the horn
   housing:
     wall_mm: 2.5               # ASSUMPTION
     clearance_mm: 0.2          # ASSUMPTION
@@ -140,8 +141,8 @@ printers:
 
 sim:
   timestep_s: 0.001            # ASSUMPTION
-  joint_damping_nms: 0.003     # ASSUMPTION: soft-material hysteresis lumped as viscous damping
-  armature_kgm2: 2.0e-6        # ASSUMPTION: numerical, keeps the stiff tendon servos stable
+  damping_ratio: 0.7           # ASSUMPTION: soft-material hysteresis, lumped as viscous damping c = 2 z sqrt(k J)
+  armature_kgm2: 1.0e-6        # ASSUMPTION: floor; each joint also gets the motors' reflected inertia
   actuator_kp_nm: 1.0          # ASSUMPTION: servo stiffness in motor-side N*m/rad
   actuator_kv_nms: 0.01        # ASSUMPTION
   mcp_side_at: 0.333           # ASSUMPTION: the two MCP axes at 1/3 and 2/3 of the cylinder height

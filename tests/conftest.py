@@ -49,3 +49,28 @@ def params_copy(tmp_path):
     shutil.copytree(PARAMS, tmp_path / "params")
     shutil.copytree(REPO_ROOT / "templates", tmp_path / "templates")
     return tmp_path / "params"
+
+
+@pytest.fixture(scope="session")
+def coacd_cache(tmp_path_factory):
+    """One CoACD cache for the whole run (identical links are decomposed once)."""
+    return tmp_path_factory.mktemp("coacd-cache")
+
+
+_SIM_BUILDS: dict = {}
+
+
+def sim_build(name: str, root, collision: str = "hull", cache=None):
+    """Build a design's sim target once per session; returns its output folder."""
+    from dashcad.build import BuildOptions, build
+    key = (name, collision)
+    if key not in _SIM_BUILDS:
+        out = root / f"{name}-{collision}"
+        build(design(name), BuildOptions(out_dir=out, only="sim", collision=collision, cache_dir=cache, preview=False))
+        _SIM_BUILDS[key] = out / name
+    return _SIM_BUILDS[key]
+
+
+@pytest.fixture(scope="session")
+def sim_root(tmp_path_factory):
+    return tmp_path_factory.mktemp("sim")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
 import zipfile
 
 import pytest
@@ -61,7 +60,8 @@ def test_3mf_plates_hold_the_quantities(v7_print):
         counts = {}
         for node in scene.graph.nodes_geometry:
             _, geom = scene.graph[node]
-            counts[scene.geometry[geom].metadata.get("name", geom)] = counts.get(scene.geometry[geom].metadata.get("name", geom), 0) + 1
+            key = scene.geometry[geom].metadata.get("name", geom)
+            counts[key] = counts.get(key, 0) + 1
         assert sorted(counts.values()) == sorted(plate["parts"].values())
         assert sum(counts.values()) == sum(plate["parts"].values())
         xml = zipfile.ZipFile(v7_print / plate["file"]).read("3D/3dmodel.model").decode()

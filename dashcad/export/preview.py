@@ -15,5 +15,6 @@ def write_preview(parts: dict, params, path: Path, title: str, size: int = 300) 
         rgba = params.materials[pp.material].color
         images.append(render([Item(pp.vertices, pp.faces, tuple(rgba))], size, size, azimuth=130, elevation=-30,
                              floor=True))
-        labels.append(f"{title}: {name} x{pp.quantity}  ({pp.bbox_mm[0]:.0f}x{pp.bbox_mm[1]:.0f}x{pp.bbox_mm[2]:.0f} mm)")
+        sx, sy, sz = pp.bbox_mm
+        labels.append(f"{title}: {name} x{pp.quantity}  ({sx:.0f}x{sy:.0f}x{sz:.0f} mm)")
     save_png(grid(images, labels, cols=min(3, len(images))), path)

@@ -53,7 +53,8 @@ def model_xml(title: str, application: str, material_name: str, rgba, objects: l
     w(f'  <basematerials id="1">\n   <base name="{escape(material_name)}" displaycolor="{_hex(rgba)}"/>\n'
       '  </basematerials>\n')
     for i, obj in enumerate(objects):
-        w(f'  <object id="{i + 2}" type="model" name="{escape(obj.name)}" pid="1" pindex="0">\n   <mesh>\n    <vertices>\n')
+        w(f'  <object id="{i + 2}" type="model" name="{escape(obj.name)}" pid="1" pindex="0">\n')
+        w('   <mesh>\n    <vertices>\n')
         for x, y, z in np.asarray(obj.vertices, dtype=np.float64):
             w(f'     <vertex x="{x:.5f}" y="{y:.5f}" z="{z:.5f}"/>\n')
         w('    </vertices>\n    <triangles>\n')

@@ -101,10 +101,7 @@ class FingerLayout:
         """The fingertip in the finger frame: the centre of the tip's far end."""
         tip = self.p.fingertip
         t = min(tip.thickness_mm, self.p.thickness_mm)
-        if tip.shape is FingertipShape.WEDGE:
-            y = self.half_t - tip.edge_mm / 2
-        else:
-            y = self.half_t - t / 2
+        y = self.half_t - (tip.edge_mm if tip.shape is FingertipShape.WEDGE else t) / 2
         return np.array([0.0, y, self.z_end])
 
     def crease_root_y(self, crease) -> float:

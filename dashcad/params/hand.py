@@ -133,6 +133,7 @@ class Motor:
     stall_torque_nm: float = fld(unit="N*m", gt=0)
     no_load_speed_rpm: float = fld(unit="rpm", gt=0)
     horn_offset_mm: float = fld(unit="mm", gt=0, doc="horn axis below the motor's top face")
+    reflected_inertia_kgm2: float = fld(unit="kg*m^2", gt=0, doc="rotor inertia x gear ratio^2, at the horn")
 
 
 @dataclass(frozen=True)
@@ -223,7 +224,7 @@ class Coacd:
 @dataclass(frozen=True)
 class Sim:
     timestep_s: float = fld(unit="s", gt=0, max=0.01)
-    joint_damping_nms: float = fld(unit="N*m*s/rad", min=0)
+    damping_ratio: float = fld(min=0, max=5, doc="joint damping as a fraction of critical, with the joint's inertia")
     armature_kgm2: float = fld(unit="kg*m^2", min=0)
     actuator_kp_nm: float = fld(unit="N*m/rad", gt=0, doc="servo stiffness, motor side")
     actuator_kv_nms: float = fld(unit="N*m*s/rad", min=0)

@@ -89,7 +89,8 @@ def check_design_space_raw(data: dict, ctx: Ctx) -> None:
         lo, hi = TABLE_7_1_ORI[fid]
         o = num("fingers", fid, "orientation_deg")
         if o is not None and not lo <= o <= hi:
-            ctx.problem(("fingers", fid, "orientation_deg"), o, f"Table 7.1 design space: between {lo} and {hi} deg", fix)
+            ctx.problem(("fingers", fid, "orientation_deg"), o,
+                        f"Table 7.1 design space: between {lo} and {hi} deg", fix)
 
 
 def _creases(p: HandParams, ctx: Ctx) -> None:
@@ -188,7 +189,8 @@ def _channels(p: HandParams, ctx: Ctx) -> None:
             gap = math.hypot(a.x - b.x, a.y - b.y) - 2 * r
             if gap < nozzle:
                 ctx.problem(("finger", "tendons", keys[b.name]), getattr(f.tendons, keys[b.name]),
-                            f"tendon channels need a nozzle width between them; {a.name} and {b.name} leave {gap:.2f} mm",
+                            f"tendon channels need a nozzle width between them; "
+                            f"{a.name} and {b.name} leave {gap:.2f} mm",
                             "move one of them")
             # knot pockets at the same height must not merge
             kd = f.tendons.knot_diameter_mm

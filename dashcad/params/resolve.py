@@ -138,7 +138,8 @@ def _resolve(path: Path, pdir: Path, stack: list[Path], problems: list[Problem])
         parent, tried = _lookup_parent(parent_name, path, pdir)
         if parent is None:
             where = ", ".join(shown_path(t.parent) + "/" for t in tried)
-            problems.append(Problem(shown, "extends", parent_name, f"the design it extends must exist (looked in {where})",
+            problems.append(Problem(shown, "extends", parent_name,
+                                    f"the design it extends must exist (looked in {where})",
                                     "fix the name, or create the file (dashcad new NAME --from V)", line))
             return None
         resolved_stack = [p.resolve() for p in stack + [path]]

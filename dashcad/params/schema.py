@@ -198,7 +198,8 @@ def field_units(cls: type, prefix: KeyPath = ()) -> dict[KeyPath, str]:
     hints = get_type_hints(cls)
     for f in dataclasses.fields(cls):
         tp = hints[f.name]
-        args = [a for a in get_args(tp) if a is not type(None)] if get_origin(tp) in (typing.Union, types.UnionType) else [tp]
+        union = get_origin(tp) in (typing.Union, types.UnionType)
+        args = [a for a in get_args(tp) if a is not type(None)] if union else [tp]
         if dataclasses.is_dataclass(args[0]):
             out.update(field_units(args[0], prefix + (f.name,)))
         else:

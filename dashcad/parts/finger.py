@@ -22,7 +22,14 @@ from manifold3d import Manifold
 from dashcad.layout.finger import LINKS, Channel, FingerLayout
 from dashcad.parts.fingertip import fingertip
 from dashcad.parts.primitives import (
-    box, cylinder_y, cylinder_z, difference, prism_z, rounded_rect, segments, union,
+    box,
+    cylinder_y,
+    cylinder_z,
+    difference,
+    prism_z,
+    rounded_rect,
+    segments,
+    union,
 )
 from dashcad.parts.solid import check
 

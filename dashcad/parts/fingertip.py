@@ -18,8 +18,8 @@ import math
 import numpy as np
 from manifold3d import JoinType, Manifold
 
-from dashcad.parts.primitives import ellipsoid_points, hull, rounded_rect, segments, slab_points, union
 from dashcad.params.hand import Finger, FingertipShape
+from dashcad.parts.primitives import ellipsoid_points, hull, rounded_rect, segments, slab_points, union
 
 
 def tip_section(p: Finger, thickness: float):

@@ -13,11 +13,11 @@ from dashcad import frames
 from dashcad.layout.finger import FingerLayout, finger_layout
 from dashcad.layout.palm import PalmLayout, palm_layout
 from dashcad.layout.rigid import RigidLayout, rigid_layout
+from dashcad.params.hand import ALL_FINGERS, HandParams
 from dashcad.parts import finger as finger_part
 from dashcad.parts import palm as palm_part
 from dashcad.parts import rigid
 from dashcad.parts.solid import check
-from dashcad.params.hand import ALL_FINGERS, HandParams
 
 # print orientations: part frame -> print frame (before dropping onto the bed)
 UPRIGHT = np.eye(4)  # already z up

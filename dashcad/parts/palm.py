@@ -13,9 +13,9 @@ from __future__ import annotations
 from manifold3d import Manifold
 
 from dashcad.layout.palm import PalmLayout
+from dashcad.params.hand import HandParams
 from dashcad.parts.primitives import box, cylinder_between, cylinder_y, difference, prism_z, rounded_rect, union
 from dashcad.parts.solid import check, transform
-from dashcad.params.hand import HandParams
 
 
 def socket_boss(p: HandParams) -> Manifold:
@@ -45,6 +45,7 @@ def palm(p: HandParams, lay: PalmLayout, cavities: bool = True) -> Manifold:
     cuts += [cylinder_between(s.a, s.b, 2 * s.radius) for s in lay.passages]
     # round elbows where a thumb passage turns from -z to -y
     from manifold3d import Manifold as M
+
     from dashcad.parts.primitives import segments
     for s in lay.passages:
         if s.finger == "th" and s.a[1] == s.b[1]:

@@ -22,11 +22,17 @@ from manifold3d import Manifold
 
 from dashcad.layout.palm import PalmLayout
 from dashcad.layout.rigid import RigidLayout
+from dashcad.params.hand import HandParams
 from dashcad.parts.primitives import (
-    cylinder_y, cylinder_z, difference, prism_y, rounded_rect, union, yaw_box,
+    cylinder_y,
+    cylinder_z,
+    difference,
+    prism_y,
+    rounded_rect,
+    union,
+    yaw_box,
 )
 from dashcad.parts.solid import check
-from dashcad.params.hand import HandParams
 
 
 def _footprint(x0: float, x1: float, z0: float, z1: float, r: float):

@@ -1,0 +1,206 @@
+"""Collision meshes: CoACD per link (never across links), cached, parallel, isolated.
+
+* The input is the link's *envelope* (tendon channels filled): internal channels never
+  touch anything, and CoACD's run time follows concavity, so channels only cost time.
+* Each unique envelope is decomposed once, ever: results are cached on disk under a key
+  made of the mesh's canonical hash, the CoACD version, its settings and seed. Four
+  identical fingers and an unchanged palm cost nothing on the next build.
+* Jobs run one CoACD per process (OMP_NUM_THREADS=1, the best throughput on few cores),
+  ``jobs`` at a time, each with a timeout. A crash or timeout falls back to the convex
+  hull of the envelope and is reported, never raised.
+* The hull budget per link is enforced by merging hulls afterwards (greedily, smallest
+  added volume first), because CoACD's own max_convex_hull can abort the process.
+* A mesh that is already convex (e.g. the MCP cylinder) is its own hull; no CoACD run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from dashcad.analysis.identity import canonical_hash
+
+FORMAT = 1  # bump when what is cached changes
+
+
+@dataclass(frozen=True)
+class Job:
+    name: str
+    vertices: np.ndarray  # mm
+    faces: np.ndarray
+
+
+@dataclass
+class Result:
+    name: str
+    hulls: list[tuple[np.ndarray, np.ndarray]]
+    method: str  # "coacd", "convex" (input already convex), "hull" (requested), "fallback"
+    seconds: float
+    cached: bool
+    note: str = ""
+    excess_pct: float = 0.0
+
+
+def coacd_version() -> str:
+    try:
+        from importlib.metadata import version
+        return version("coacd")
+    except Exception:  # noqa: BLE001
+        return "unknown"
+
+
+def coacd_settings(c) -> dict:
+    return {"threshold": c.threshold, "mcts_iterations": c.mcts_iterations, "mcts_max_depth": c.mcts_max_depth,
+            "mcts_nodes": c.mcts_nodes, "preprocess_resolution": c.preprocess_resolution,
+            "resolution": c.resolution, "seed": c.seed}
+
+
+def default_cache_dir() -> Path:
+    env = os.environ.get("DASHCAD_CACHE")
+    if env:
+        return Path(env)
+    import platformdirs
+    return Path(platformdirs.user_cache_dir("dashcad"))
+
+
+def cache_key(job: Job, settings: dict, max_hulls: int) -> str:
+    blob = json.dumps({"mesh": canonical_hash(job.vertices, job.faces), "coacd": coacd_version(),
+                       "settings": settings, "max_hulls": max_hulls, "format": FORMAT}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    import trimesh
+    h = trimesh.Trimesh(vertices=vertices, process=False).convex_hull
+    return np.asarray(h.vertices), np.asarray(h.faces)
+
+
+def _volume(v, f) -> float:
+    import trimesh
+    return float(trimesh.Trimesh(vertices=v, faces=f, process=False).volume)
+
+
+def merge_to_budget(hulls: list[tuple[np.ndarray, np.ndarray]], budget: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Merge the pair whose joint hull adds the least volume until ``budget`` remain."""
+    hulls = [(np.asarray(v), np.asarray(f)) for v, f in hulls]
+    vols = [_volume(v, f) for v, f in hulls]
+    while len(hulls) > budget:
+        best = None
+        for i in range(len(hulls)):
+            for j in range(i + 1, len(hulls)):
+                hv, hf = _hull(np.vstack([hulls[i][0], hulls[j][0]]))
+                cost = _volume(hv, hf) - vols[i] - vols[j]
+                if best is None or cost < best[0]:
+                    best = (cost, i, j, (hv, hf))
+        _, i, j, merged = best
+        hulls = [h for k, h in enumerate(hulls) if k not in (i, j)] + [merged]
+        vols = [v for k, v in enumerate(vols) if k not in (i, j)] + [_volume(*merged)]
+    return hulls
+
+
+def excess_pct(hulls, vertices, faces) -> float:
+    """Volume the hulls add over the envelope, in percent (union of hulls, exact CSG)."""
+    from manifold3d import Manifold, OpType
+
+    from dashcad.parts.solid import from_arrays
+    solids = [Manifold.hull_points(np.asarray(v, dtype=float).tolist()) for v, _ in hulls]
+    union = Manifold.batch_boolean(solids, OpType.Add)
+    env = from_arrays(vertices, faces)
+    base = env.volume()
+    return 100.0 * (union.volume() - base) / base if base > 0 else 0.0
+
+
+def _save(path: Path, hulls) -> None:
+    arrays = {}
+    for i, (v, f) in enumerate(hulls):
+        arrays[f"v{i}"], arrays[f"f{i}"] = v, f
+    tmp = path.with_suffix(f".tmp{os.getpid()}.npz")
+    np.savez(tmp, n=np.array(len(hulls)), **arrays)
+    os.replace(tmp, path)
+
+
+def _load(path: Path) -> list[tuple[np.ndarray, np.ndarray]]:
+    d = np.load(path)
+    return [(d[f"v{i}"], d[f"f{i}"]) for i in range(int(d["n"]))]
+
+
+def _run_isolated(job: Job, settings: dict, timeout_s: float) -> tuple[list | None, str]:
+    with tempfile.TemporaryDirectory(prefix="dashcad-coacd-") as tmp:
+        src, dst = os.path.join(tmp, "in.npz"), os.path.join(tmp, "out.npz")
+        np.savez(src, vertices=job.vertices, faces=job.faces, settings=np.array(json.dumps(settings)),
+                 name=np.array(job.name))
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        try:
+            proc = subprocess.run([sys.executable, "-m", "dashcad.export.coacd_worker", src, dst], env=env,
+                                  capture_output=True, timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            return None, f"CoACD timed out after {timeout_s:.0f} s"
+        if proc.returncode != 0 or not os.path.exists(dst):
+            tail = proc.stderr.decode(errors="replace").strip().splitlines()[-1:] or [""]
+            return None, f"CoACD failed (exit code {proc.returncode}) {tail[0]}".strip()
+        return _load(Path(dst)), ""
+
+
+def decompose(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None = None,
+              cache_dir: Path | None = None,
+              progress: Callable[[str, int, int], None] | None = None) -> dict[str, Result]:
+    """Collision hulls for every job (by name)."""
+    settings = coacd_settings(coacd_cfg)
+    cache = (cache_dir or default_cache_dir()) / "coacd"
+    results: dict[str, Result] = {}
+    todo: list[Job] = []
+    for job in jobs:
+        hv, hf = _hull(job.vertices)
+        convex = _volume(hv, hf) <= _volume(job.vertices, job.faces) * 1.001
+        if method == "hull" or convex:
+            results[job.name] = Result(job.name, [(hv, hf)], "hull" if method == "hull" and not convex else "convex",
+                                       0.0, False)
+            continue
+        path = cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz"
+        if path.is_file():
+            try:
+                results[job.name] = Result(job.name, _load(path), "coacd", 0.0, True)
+                continue
+            except (OSError, ValueError, KeyError):
+                pass  # a damaged cache entry is recomputed
+        todo.append(job)
+    total, done = len(todo), 0
+    if progress:
+        progress("collision", 0, total)
+
+    def work(job: Job) -> Result:
+        t0 = time.perf_counter()
+        hulls, err = _run_isolated(job, settings, coacd_cfg.timeout_s)
+        dt = time.perf_counter() - t0
+        if hulls is None or not hulls:
+            return Result(job.name, [_hull(job.vertices)], "fallback", dt, False,
+                          (err or "CoACD returned no hulls") + "; used the convex hull")
+        hulls = merge_to_budget(hulls, coacd_cfg.max_hulls)
+        cache.mkdir(parents=True, exist_ok=True)
+        _save(cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz", hulls)
+        return Result(job.name, hulls, "coacd", dt, False)
+
+    workers = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
+    with ThreadPoolExecutor(workers) as pool:
+        futures = [pool.submit(work, job) for job in todo]
+        for fut in as_completed(futures):
+            res = fut.result()
+            results[res.name] = res
+            done += 1
+            if progress:
+                progress("collision", done, total)
+    for job in jobs:
+        r = results[job.name]
+        r.excess_pct = excess_pct(r.hulls, job.vertices, job.faces)
+    return results

@@ -1,0 +1,170 @@
+"""MJCF in mujoco_menagerie style: explicit radians and metres, one default class per
+joint family, visual geoms in group 2 and collision geoms in group 3 (unique names),
+explicit inertials, contact excludes between adjacent links, tendons, actuators,
+jointpos/tendonpos sensors, a ``home`` keyframe; and a scene.xml that includes it."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from dashcad import frames
+from dashcad.assembly.model import Model
+from dashcad.export.xmlfmt import num, to_string, vec
+
+
+def _pose(el: ET.Element, T_mm: np.ndarray) -> None:
+    p = T_mm[:3, 3] / 1000.0
+    if np.abs(p).max() > 1e-12:
+        el.set("pos", vec(p))
+    q = frames.quat_wxyz(T_mm[:3, :3])
+    if abs(q[0] - 1.0) > 1e-12:
+        el.set("quat", vec(q))
+
+
+def _joint_value(j, v: float) -> float:
+    return v / 1000.0 if j.kind == "slide" else math.radians(v)
+
+
+def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
+    """``collisions``: envelope mesh name -> its hull mesh names (assets)."""
+    root = ET.Element("mujoco", model=model.name)
+    ET.SubElement(root, "compiler", angle="radian", meshdir="meshes", autolimits="true")
+    ET.SubElement(root, "option", timestep=num(model.timestep_s), integrator="implicitfast",
+                  solver=model.solver, cone="elliptic", impratio="10")
+    d0 = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": model.name})
+    ET.SubElement(d0, "geom", density="0")
+    ET.SubElement(d0, "site", size="0.002", group="4", rgba="1 0.2 0.2 1")
+    vis = ET.SubElement(d0, "default", {"class": "visual"})
+    ET.SubElement(vis, "geom", type="mesh", contype="0", conaffinity="0", group="2")
+    col = ET.SubElement(d0, "default", {"class": "collision"})
+    ET.SubElement(col, "geom", type="mesh", group="3", condim="3", friction="0.9 0.005 0.0001",
+                  solref="0.004 1", solimp="0.95 0.99 0.001")
+    families = {}
+    for j in model.joints:
+        families.setdefault(j.cls, j)
+    for cls, j in families.items():
+        d = ET.SubElement(d0, "default", {"class": cls})
+        attrs = {"type": j.kind, "axis": vec(j.axis),
+                 "range": vec([_joint_value(j, j.range[0]), _joint_value(j, j.range[1])]),
+                 "damping": num(j.damping), "armature": num(j.armature)}
+        if j.stiffness:
+            k = j.stiffness / 1000.0 if j.kind == "hinge" else j.stiffness * 1000.0  # N*mm/rad -> N*m/rad; N/mm -> N/m
+            attrs.update(stiffness=num(k), springref=num(_joint_value(j, j.springref)))
+        ET.SubElement(d, "joint", attrs)
+    if model.actuators:
+        a0 = model.actuators[0]
+        d = ET.SubElement(d0, "default", {"class": "actuator"})
+        ET.SubElement(d, "general", gaintype="fixed", biastype="affine", gainprm=num(a0.kp),
+                      forcerange=vec(a0.forcerange))
+
+    asset = ET.SubElement(root, "asset")
+    for key, rgba in model.materials.items():
+        ET.SubElement(asset, "material", name=key, rgba=vec(rgba))
+    seen = set()
+    for lk in model.links:
+        for v in lk.visuals:
+            if v.mesh not in seen:
+                seen.add(v.mesh)
+                ET.SubElement(asset, "mesh", name=v.mesh, file=f"visual/{v.mesh}.stl")
+    for env in collisions:
+        for h in collisions[env]:
+            if h not in seen:
+                seen.add(h)
+                ET.SubElement(asset, "mesh", name=h, file=f"collision/{h}.stl")
+
+    world = ET.SubElement(root, "worldbody")
+    bodies: dict[str, ET.Element] = {}
+    for lk in model.links:
+        parent = world if lk.parent is None else bodies[lk.parent]
+        b = ET.SubElement(parent, "body", name=lk.name)
+        if lk.parent is None:
+            b.set("childclass", model.name)
+        _pose(b, model.T_world_root if lk.parent is None else lk.T_parent_link)
+        ine = lk.inertial
+        I = ine.inertia_g_mm2 * 1e-9
+        ET.SubElement(b, "inertial", pos=vec(np.asarray(ine.com_mm) / 1000.0), mass=num(ine.mass_g / 1000.0),
+                      fullinertia=vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
+        if lk.joint is not None:
+            ET.SubElement(b, "joint", {"name": lk.joint.name, "class": lk.joint.cls})
+        for i, v in enumerate(lk.visuals):
+            g = ET.SubElement(b, "geom", {"name": f"{lk.name}_visual_{i}", "class": "visual", "mesh": v.mesh,
+                                          "material": v.material})
+            _pose(g, v.T_link_mesh)
+        k = 0
+        sources = ([(lk.collision_mesh, lk.collision_T)] if lk.collision_mesh else []) + list(
+            zip(lk.extra_hulls, lk.extra_hull_T, strict=True))
+        for env, T in sources:
+            for h in collisions.get(env, []):
+                g = ET.SubElement(b, "geom", {"name": f"{lk.name}_collision_{k}", "class": "collision", "mesh": h})
+                _pose(g, T)
+                k += 1
+        for s in model.sites:
+            if s.link == lk.name:
+                ET.SubElement(b, "site", name=s.name, pos=vec(np.asarray(s.pos_mm) / 1000.0))
+        bodies[lk.name] = b
+
+    if model.excludes:
+        contact = ET.SubElement(root, "contact")
+        for a, b in model.excludes:
+            ET.SubElement(contact, "exclude", body1=a, body2=b)
+    if model.connects or model.couplings:
+        eq = ET.SubElement(root, "equality")
+        for c in model.connects:
+            ET.SubElement(eq, "connect", name=c.name, body1=c.link1, body2=c.link2,
+                          anchor=vec(np.asarray(c.pos1_mm) / 1000.0), solref="0.002 1")
+        for c in model.couplings:
+            ET.SubElement(eq, "joint", joint1=c.joint1, joint2=c.joint2, polycoef=vec([0, c.coef, 0, 0, 0]),
+                          solref="0.002 1")
+    if model.tendons:
+        ten = ET.SubElement(root, "tendon")
+        for t in model.tendons:
+            f = ET.SubElement(ten, "fixed", name=t.name)
+            for j, c in t.coefs.items():
+                ET.SubElement(f, "joint", joint=j, coef=num(c))
+    if model.actuators:
+        act = ET.SubElement(root, "actuator")
+        for a in model.actuators:
+            attrs = {"name": a.name, "class": "actuator", a.on: a.target, "ctrlrange": vec(a.ctrlrange),
+                     "biasprm": vec([-a.kp * a.bias_offset, -a.kp, -a.kv])}
+            if a.kp != model.actuators[0].kp:
+                attrs["gainprm"] = num(a.kp)
+            if a.forcerange != model.actuators[0].forcerange:
+                attrs["forcerange"] = vec(a.forcerange)
+            ET.SubElement(act, "general", attrs)
+    sens = ET.SubElement(root, "sensor")
+    for j in model.joints:
+        ET.SubElement(sens, "jointpos", name=f"{j.name}_pos", joint=j.name)
+    for t in model.tendons:
+        ET.SubElement(sens, "tendonpos", name=f"{t.name}_pos", tendon=t.name)
+    keys = ET.SubElement(root, "keyframe")
+    qpos = [_joint_value(j, model.home_qpos.get(j.name, 0.0)) for j in model.joints]
+    attrs = {"name": "home", "qpos": vec(qpos)}
+    if model.actuators:
+        attrs["ctrl"] = vec(model.home_ctrl())
+    ET.SubElement(keys, "key", attrs)
+    return to_string(root)
+
+
+def scene(model_file: str, name: str, T_world_root: np.ndarray, extent_m: float) -> str:
+    root = ET.Element("mujoco", model=f"{name} scene")
+    ET.SubElement(root, "include", file=model_file)
+    centre = T_world_root[:3, 3] / 1000.0 + np.array([0, 0, extent_m / 4])
+    ET.SubElement(root, "statistic", center=vec(centre), extent=num(extent_m))
+    visual = ET.SubElement(root, "visual")
+    ET.SubElement(visual, "headlight", diffuse="0.6 0.6 0.6", ambient="0.3 0.3 0.3", specular="0 0 0")
+    ET.SubElement(visual, "rgba", haze="0.15 0.25 0.35 1")
+    ET.SubElement(visual, "global", azimuth="150", elevation="-20")
+    asset = ET.SubElement(root, "asset")
+    ET.SubElement(asset, "texture", type="skybox", builtin="gradient", rgb1="0.3 0.5 0.7", rgb2="0 0 0",
+                  width="512", height="3072")
+    ET.SubElement(asset, "texture", type="2d", name="groundplane", builtin="checker", mark="edge",
+                  rgb1="0.2 0.3 0.4", rgb2="0.1 0.2 0.3", markrgb="0.8 0.8 0.8", width="300", height="300")
+    ET.SubElement(asset, "material", name="groundplane", texture="groundplane", texuniform="true",
+                  texrepeat="5 5", reflectance="0.2")
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "light", pos="0 0 1.5", dir="0 0 -1", directional="true")
+    ET.SubElement(world, "geom", name="floor", size="0 0 0.05", type="plane", material="groundplane")
+    return to_string(root)

@@ -1,0 +1,24 @@
+"""Mesh files for simulation: binary STL in metres under meshes/visual and
+meshes/collision, named after the mesh (shared by identical links)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from dashcad.export.stl import write_stl
+
+
+def write_mesh_m(path: Path, vertices_mm: np.ndarray, faces: np.ndarray) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_stl(path, np.asarray(vertices_mm, dtype=float) / 1000.0, faces, f"dashcad {path.stem} m")
+
+
+def visual_meshes(model) -> list[str]:
+    names = []
+    for lk in model.links:
+        for v in lk.visuals:
+            if v.mesh not in names:
+                names.append(v.mesh)
+    return names
