@@ -117,9 +117,13 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
             "targets": {},
         }
         file_targets: dict[str, str] = {}
+        from dashcad import families
+        session = families.get(design.family).Job(design, opts, progress)
+        if "sim" in opts.targets:
+            session.start_sim()  # CoACD runs in the background while the print files are written
         for t in opts.targets:
             t0 = time.perf_counter()
-            section = _build_target(design, t, tmp, opts, progress, result)
+            section = _build_target(session, t, tmp, opts, progress, result)
             section["key"] = keys[t]
             manifest["targets"][t] = section
             result.timings[t] = time.perf_counter() - t0
@@ -167,28 +171,27 @@ def _swap(tmp: Path, final: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
-def _build_target(design: Design, target: str, out: Path, opts: BuildOptions, progress: Progress,
+def _build_target(session, target: str, out: Path, opts: BuildOptions, progress: Progress,
                   result: BuildResult) -> dict:
-    from dashcad import families
-    fam = families.get(design.family)
+    design = session.design
     if target == "print":
         progress("geometry", 0, 1)
-        parts = fam.print_parts(design)
+        parts = session.parts()
         progress("geometry", 1, 1)
         from dashcad.export.printfiles import write_print
         progress("print files", 0, 1)
         section = write_print(parts, design.params, design.name, out)
         progress("print files", 1, 1)
-        result.warnings += fam.print_warnings(design)
+        result.warnings += session.print_warnings()
         if opts.preview:
             from dashcad.export.preview import write_preview
             progress("preview", 0, 1)
-            write_preview(parts, design.params, out / "preview.png", design.name)
+            write_preview(parts, design.params, out / "preview.png", design.name, opts.cache_dir)
             progress("preview", 1, 1)
         section["params_hash"] = design.params_hash
         return section
     if target == "sim":
-        section = fam.write_sim(design, out, opts, progress, result)
+        section = session.write_sim(out, result)
         section["params_hash"] = design.params_hash
         return section
     raise DashcadError(f"unknown build target '{target}' (use print or sim)")

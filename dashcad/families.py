@@ -14,3 +14,8 @@ FAMILY_MODULES = {
 
 def get(family: str) -> ModuleType:
     return importlib.import_module(FAMILY_MODULES[family])
+
+
+def parts_of(design) -> dict:
+    """The printed parts of any design (no build options needed)."""
+    return get(design.family).Job(design, None, None).parts()

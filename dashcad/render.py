@@ -30,8 +30,15 @@ def _mujoco():
 
 
 def render(items: list[Item], width: int = 640, height: int = 480, azimuth: float = 135.0,
-           elevation: float = -25.0, up_z: bool = True, floor: bool = False, fit: float = 1.0) -> np.ndarray:
-    """Render ``items`` to an (height, width, 3) uint8 image."""
+           elevation: float = -25.0, floor: bool = False, fit: float = 1.0) -> np.ndarray:
+    """Render ``items`` together to an (height, width, 3) uint8 image."""
+    return render_views([items], width, height, azimuth, elevation, floor, fit)[0]
+
+
+def render_views(views: list[list[Item]], width: int = 640, height: int = 480, azimuth: float = 135.0,
+                 elevation: float = -25.0, floor: bool = False, fit: float = 1.0) -> list[np.ndarray]:
+    """One picture per view, all drawn by a single model and renderer (each view shows
+    only its own items; the others are made invisible)."""
     mujoco = _mujoco()
     spec = mujoco.MjSpec()
     spec.visual.global_.offwidth = max(width, 640)
@@ -45,45 +52,62 @@ def render(items: list[Item], width: int = 640, height: int = 480, azimuth: floa
     sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
     sky.rgb1, sky.rgb2 = [1, 1, 1], [0.82, 0.86, 0.92]
     sky.width, sky.height = 64, 384
-    lo = np.min([it.vertices.min(axis=0) for it in items], axis=0) / 1000
-    hi = np.max([it.vertices.max(axis=0) for it in items], axis=0) / 1000
-    centre, size = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
-    for i, it in enumerate(items):
-        mesh = spec.add_mesh()
-        mesh.name = f"m{i}"
-        mesh.uservert = (np.asarray(it.vertices, dtype=float) / 1000).ravel().tolist()
-        mesh.userface = np.asarray(it.faces, dtype=int).ravel().tolist()
-        g = spec.worldbody.add_geom()
-        g.type = mujoco.mjtGeom.mjGEOM_MESH
-        g.meshname = mesh.name
-        g.rgba = list(it.rgba)
+    geoms, boxes = [], []
+    for vi, items in enumerate(views):
+        lo = np.min([it.vertices.min(axis=0) for it in items], axis=0) / 1000
+        hi = np.max([it.vertices.max(axis=0) for it in items], axis=0) / 1000
+        boxes.append((lo, hi))
+        ids = []
+        for i, it in enumerate(items):
+            mesh = spec.add_mesh()
+            mesh.name = f"m{vi}_{i}"
+            mesh.uservert = (np.asarray(it.vertices, dtype=float) / 1000).ravel().tolist()
+            mesh.userface = np.asarray(it.faces, dtype=int).ravel().tolist()
+            g = spec.worldbody.add_geom()
+            g.type = mujoco.mjtGeom.mjGEOM_MESH
+            g.meshname = mesh.name
+            g.rgba = list(it.rgba)
+            ids.append((f"g{vi}_{i}", tuple(it.rgba)))
+            g.name = ids[-1][0]
+        if floor:
+            g = spec.worldbody.add_geom()
+            g.type = mujoco.mjtGeom.mjGEOM_PLANE
+            size = float(np.linalg.norm(hi - lo))
+            g.size = [size * 2, size * 2, 0.01]
+            g.pos = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, lo[2] - 1e-4]
+            g.rgba = [0.85, 0.87, 0.9, 1]
+            g.name = f"floor{vi}"
+            ids.append((g.name, (0.85, 0.87, 0.9, 1.0)))
+        geoms.append(ids)
     light = spec.worldbody.add_light()
-    light.pos = [centre[0] + size, centre[1] - size, centre[2] + 2 * size]
-    light.dir = list(-np.array([size, -size, 2 * size]) / np.linalg.norm([size, -size, 2 * size]))
+    light.dir = [-0.4, 0.4, -0.8]
+    light.type = mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
     light.diffuse = [0.6, 0.6, 0.6]
-    if floor:
-        g = spec.worldbody.add_geom()
-        g.type = mujoco.mjtGeom.mjGEOM_PLANE
-        g.size = [size * 2, size * 2, 0.01]
-        g.pos = [centre[0], centre[1], lo[2] - 1e-4]
-        g.rgba = [0.85, 0.87, 0.9, 1]
     try:
         model = spec.compile()
     except Exception as e:  # noqa: BLE001 - MuJoCo raises plain ValueError
         raise ExportError(f"could not build the picture: {e}") from e
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    cam = mujoco.MjvCamera()
-    cam.lookat[:] = centre
-    cam.distance = 1.15 * size * fit / np.tan(np.radians(45.0) / 2) / 2 + 1e-3
-    cam.azimuth, cam.elevation = azimuth, elevation
+    out = []
     try:
         with mujoco.Renderer(model, height, width) as r:
-            r.update_scene(data, camera=cam)
-            return r.render().copy()
+            for vi, ids in enumerate(geoms):
+                for vj, other in enumerate(geoms):
+                    for name, rgba in other:
+                        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+                        model.geom_rgba[gid] = rgba if vj == vi else (0, 0, 0, 0)
+                lo, hi = boxes[vi]
+                cam = mujoco.MjvCamera()
+                cam.lookat[:] = (lo + hi) / 2
+                cam.distance = 1.15 * float(np.linalg.norm(hi - lo)) * fit / np.tan(np.radians(45.0) / 2) / 2 + 1e-3
+                cam.azimuth, cam.elevation = azimuth, elevation
+                r.update_scene(data, camera=cam)
+                out.append(r.render().copy())
     except Exception as e:  # noqa: BLE001
         raise ExportError(f"headless rendering failed ({e}); MuJoCo needs EGL (Debian: libegl1, "
                           "libgl1-mesa-dri) or MUJOCO_GL=osmesa") from e
+    return out
 
 
 def save_png(image: np.ndarray, path: str | os.PathLike) -> None:

@@ -39,7 +39,7 @@ def printed_parts_of(name: str):
     from dashcad import families
     from dashcad.export.printfiles import printed
     d = design(name)
-    return {k: printed(v) for k, v in families.get(d.family).print_parts(d).items()}
+    return {k: printed(v) for k, v in families.parts_of(d).items()}
 
 
 @pytest.fixture

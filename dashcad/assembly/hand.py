@@ -94,28 +94,40 @@ def _fill(part, params) -> float:
     return estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], mat, params.print).fill_factor
 
 
-def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: dict | None = None) -> Model:
+# meshes decomposed with CoACD (link envelopes) and rigid blocks used as one hull each
+COLLISION_MESHES = ("palm_envelope",) + tuple(f"finger_{k}_envelope" for k in FINGER_LINKS)
+HULL_MESHES = ("top_plate", "motor_housing_envelope", "arm_mount")
+
+
+def hand_meshes(p: HandParams, lay: HandLayout, parts: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every mesh the model uses, by name (mm): link meshes, their envelopes, rigid parts."""
+    fl = lay.finger
+    meshes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for link in LINKS:
+        meshes[f"finger_{link}"] = arrays(finger_part.link_solid(fl, link))
+        meshes[f"finger_{link}_envelope"] = arrays(finger_part.link_solid(fl, link, cavities=False))
+    for key in ("palm", "top_plate", "motor_housing", "arm_mount", "pulley"):
+        meshes[key] = arrays(parts[key].solid)
+    meshes["motor_housing_envelope"] = arrays(envelope(p, "motor_housing", lay))
+    m = p.rigid.motor
+    meshes["xc330"] = arrays(box(-m.size_mm[0] / 2, m.size_mm[0] / 2, -m.size_mm[1] / 2, m.size_mm[1] / 2,
+                                 -m.size_mm[2] / 2, m.size_mm[2] / 2))
+    # the palm's collision envelope includes the finger bases sitting in their sockets
+    base_env = finger_part.link_solid(fl, "base", cavities=False)
+    env = union([envelope(p, "palm", lay)] + [transform(base_env, lay.palm.T_palm_finger[f]) for f in ALL_FINGERS])
+    meshes["palm_envelope"] = arrays(env)
+    return meshes
+
+
+def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: dict | None = None,
+               meshes: dict | None = None) -> Model:
     lay = lay or hand_layout(p)
     parts = parts or hand_parts(p, lay)
     fl = lay.finger
-    meshes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    meshes = meshes or hand_meshes(p, lay, parts)
     soft, hard = p.soft_material, p.rigid_material
     fill = {k: _fill(v, p) for k, v in parts.items()}
-
-    def add(key, solid):
-        meshes[key] = arrays(solid)
-        return key
-
-    # finger links (shared meshes)
-    for link in LINKS:
-        add(f"finger_{link}", finger_part.link_solid(fl, link))
-        add(f"finger_{link}_envelope", finger_part.link_solid(fl, link, cavities=False))
-    for key in ("palm", "top_plate", "motor_housing", "arm_mount", "pulley"):
-        add(key, parts[key].solid)
-    add("motor_housing_envelope", envelope(p, "motor_housing", lay))
     m = p.rigid.motor
-    add("xc330", box(-m.size_mm[0] / 2, m.size_mm[0] / 2, -m.size_mm[1] / 2, m.size_mm[1] / 2,
-                     -m.size_mm[2] / 2, m.size_mm[2] / 2))
 
     def inertial_of(key, density_key, fill_factor, T=None):
         T = np.eye(4) if T is None else T
@@ -150,11 +162,7 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
         visuals.append(MeshRef("xc330", T, "motor"))
         palm_parts.append(physics.moved(physics.box_inertial(m.size_mm, m.mass_g, (0, 0, 0)), T))
     links = [Link("palm", None, np.eye(4), None, physics.combined(palm_parts), tuple(visuals), "palm_envelope",
-                  np.eye(4), ("top_plate", "motor_housing_envelope", "arm_mount"), (np.eye(4), T_h, T_arm))]
-    # the palm's collision envelope includes the finger bases sitting in their sockets
-    base_env = finger_part.link_solid(fl, "base", cavities=False)
-    env = union([envelope(p, "palm", lay)] + [transform(base_env, lay.palm.T_palm_finger[f]) for f in ALL_FINGERS])
-    meshes["palm_envelope"] = arrays(env)
+                  np.eye(4), HULL_MESHES, (np.eye(4), T_h, T_arm))]
 
     # ---- joints, tendons and motors (the tendon map sets the joints' reflected inertia)
     specs = joint_specs(p, lay)

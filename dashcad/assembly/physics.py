@@ -11,17 +11,30 @@ from dashcad.assembly.model import Inertial
 
 
 def mass_properties(vertices_mm: np.ndarray, faces: np.ndarray, density_g_cm3: float, fill: float) -> Inertial:
-    """Exact mass, centre of mass and inertia of a closed mesh (divergence theorem, as
-    trimesh computes it): mass = density * fill * volume, inertia scaled alike. The fill
-    factor (printed plastic / solid volume) comes from the print model."""
-    import trimesh
-    tm = trimesh.Trimesh(vertices=vertices_mm, faces=faces, process=False)
+    """Exact mass, centre of mass and inertia of a closed mesh: mass = density * fill *
+    volume, inertia scaled alike (the fill factor, printed plastic / solid volume, comes
+    from the print model).
+
+    Integrals over the solid by the divergence theorem, one signed tetrahedron (origin,
+    a, b, c) per triangle (Eberly, "Polyhedral Mass Properties"). Written here rather than
+    through trimesh only to keep trimesh's import (most of a second) off the build's
+    critical path; tests check it against trimesh."""
+    v = np.asarray(vertices_mm, dtype=np.float64)
+    f = np.asarray(faces)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    d = np.einsum("ij,ij->i", a, np.cross(b, c))  # 6 x signed tetra volumes
+    vol = d.sum() / 6.0
+    com = (d[:, None] * (a + b + c)).sum(axis=0) / 24.0 / vol
+    # second moments  integral x_i x_j dV, per tetra: d/120 * (sum_k p_ki p_kj + (sum_k p_ki)(sum_k p_kj))
+    s = a + b + c
+    second = (np.einsum("n,ni,nj->ij", d, a, a) + np.einsum("n,ni,nj->ij", d, b, b)
+              + np.einsum("n,ni,nj->ij", d, c, c) + np.einsum("n,ni,nj->ij", d, s, s)) / 120.0
     rho = density_g_cm3 * fill / 1000.0  # g/mm^3
-    mp = tm.mass_properties
-    mass = mp["volume"] * rho
-    # trimesh's inertia is about the centre of mass for density 1
-    inertia = np.asarray(mp["inertia"]) * rho
-    return Inertial(float(mass), tuple(float(x) for x in mp["center_mass"]), inertia)
+    mass = rho * vol
+    # about the centre of mass: subtract vol * com com^T, then I = tr(S) E - S
+    S = rho * (second - vol * np.outer(com, com))
+    inertia = np.trace(S) * np.eye(3) - S
+    return Inertial(float(mass), tuple(float(x) for x in com), inertia)
 
 
 def box_inertial(size_mm, mass_g: float, centre_mm) -> Inertial:

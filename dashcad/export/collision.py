@@ -81,14 +81,14 @@ def cache_key(job: Job, settings: dict, max_hulls: int) -> str:
 
 
 def _hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    import trimesh
-    h = trimesh.Trimesh(vertices=vertices, process=False).convex_hull
-    return np.asarray(h.vertices), np.asarray(h.faces)
+    from manifold3d import Manifold
+    m = Manifold.hull_points(np.asarray(vertices, dtype=float).tolist()).to_mesh64()
+    return np.asarray(m.vert_properties[:, :3], dtype=np.float64), np.asarray(m.tri_verts, dtype=np.int64)
 
 
 def _volume(v, f) -> float:
-    import trimesh
-    return float(trimesh.Trimesh(vertices=v, faces=f, process=False).volume)
+    v, f = np.asarray(v, dtype=np.float64), np.asarray(f)
+    return float(np.einsum("ij,ij->i", v[f[:, 0]], np.cross(v[f[:, 1]], v[f[:, 2]])).sum() / 6.0)
 
 
 def merge_to_budget(hulls: list[tuple[np.ndarray, np.ndarray]], budget: int) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -152,32 +152,53 @@ def _run_isolated(job: Job, settings: dict, timeout_s: float) -> tuple[list | No
         return _load(Path(dst)), ""
 
 
-def decompose(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None = None,
-              cache_dir: Path | None = None,
-              progress: Callable[[str, int, int], None] | None = None) -> dict[str, Result]:
-    """Collision hulls for every job (by name)."""
-    settings = coacd_settings(coacd_cfg)
+class Pending:
+    """Decompositions running in the background (subprocesses waited on by threads);
+    ``results()`` collects them, reporting progress as they finish."""
+
+    def __init__(self, jobs, done, futures, pool, progress):
+        self._jobs, self._done, self._futures, self._pool, self._progress = jobs, done, futures, pool, progress
+
+    def results(self) -> dict[str, Result]:
+        results = dict(self._done)
+        total, n = len(self._futures), 0
+        if self._progress:
+            self._progress("collision", 0, total)
+        for fut in as_completed(self._futures):
+            res = fut.result()
+            results[res.name] = res
+            n += 1
+            if self._progress:
+                self._progress("collision", n, total)
+        self._pool.shutdown()
+        for job in self._jobs:
+            r = results[job.name]
+            r.excess_pct = excess_pct(r.hulls, job.vertices, job.faces)
+        return results
+
+
+def start(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None = None,
+          cache_dir: Path | None = None, progress: Callable[[str, int, int], None] | None = None) -> Pending:
+    """Start decomposing every job; cached and convex ones are answered at once."""
+    settings = coacd_settings(coacd_cfg) if coacd_cfg is not None else {}
     cache = (cache_dir or default_cache_dir()) / "coacd"
-    results: dict[str, Result] = {}
+    done: dict[str, Result] = {}
     todo: list[Job] = []
     for job in jobs:
         hv, hf = _hull(job.vertices)
         convex = _volume(hv, hf) <= _volume(job.vertices, job.faces) * 1.001
-        if method == "hull" or convex:
-            results[job.name] = Result(job.name, [(hv, hf)], "hull" if method == "hull" and not convex else "convex",
-                                       0.0, False)
+        if method == "hull" or convex or coacd_cfg is None:
+            done[job.name] = Result(job.name, [(hv, hf)], "hull" if method == "hull" and not convex else "convex",
+                                    0.0, False)
             continue
         path = cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz"
         if path.is_file():
             try:
-                results[job.name] = Result(job.name, _load(path), "coacd", 0.0, True)
+                done[job.name] = Result(job.name, _load(path), "coacd", 0.0, True)
                 continue
             except (OSError, ValueError, KeyError):
                 pass  # a damaged cache entry is recomputed
         todo.append(job)
-    total, done = len(todo), 0
-    if progress:
-        progress("collision", 0, total)
 
     def work(job: Job) -> Result:
         t0 = time.perf_counter()
@@ -187,20 +208,21 @@ def decompose(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | N
             return Result(job.name, [_hull(job.vertices)], "fallback", dt, False,
                           (err or "CoACD returned no hulls") + "; used the convex hull")
         hulls = merge_to_budget(hulls, coacd_cfg.max_hulls)
-        cache.mkdir(parents=True, exist_ok=True)
-        _save(cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz", hulls)
+        try:
+            cache.mkdir(parents=True, exist_ok=True)
+            _save(cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz", hulls)
+        except OSError:
+            pass  # an unwritable cache only costs time
         return Result(job.name, hulls, "coacd", dt, False)
 
     workers = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
-    with ThreadPoolExecutor(workers) as pool:
-        futures = [pool.submit(work, job) for job in todo]
-        for fut in as_completed(futures):
-            res = fut.result()
-            results[res.name] = res
-            done += 1
-            if progress:
-                progress("collision", done, total)
-    for job in jobs:
-        r = results[job.name]
-        r.excess_pct = excess_pct(r.hulls, job.vertices, job.faces)
-    return results
+    pool = ThreadPoolExecutor(workers)
+    futures = [pool.submit(work, job) for job in todo]
+    return Pending(jobs, done, futures, pool, progress)
+
+
+def decompose(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None = None,
+              cache_dir: Path | None = None,
+              progress: Callable[[str, int, int], None] | None = None) -> dict[str, Result]:
+    """Collision hulls for every job (by name)."""
+    return start(jobs, coacd_cfg, method, n_jobs, cache_dir, progress).results()

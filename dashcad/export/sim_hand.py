@@ -19,20 +19,14 @@ def hull_name(env: str, i: int) -> str:
     return f"{env.removesuffix('_envelope')}_c{i}"
 
 
-def collide(model, coacd_cfg, method, jobs, cache_dir, progress):
-    """Decompose every link's envelope; rigid blocks get one hull each."""
-    envs = []
-    for lk in model.links:
-        if lk.collision_mesh and lk.collision_mesh not in envs:
-            envs.append(lk.collision_mesh)
+def rigid_hulls(model) -> dict:
+    """One convex hull for each rigid block of a link (no CoACD: they are boxes)."""
     extra = []
     for lk in model.links:
         for h in lk.extra_hulls:
             if h not in extra:
                 extra.append(h)
-    res = col.decompose([col.Job(e, *model.meshes[e]) for e in envs], coacd_cfg, method, jobs, cache_dir, progress)
-    res.update(col.decompose([col.Job(e, *model.meshes[e]) for e in extra], coacd_cfg, "hull"))
-    return res
+    return col.decompose([col.Job(e, *model.meshes[e]) for e in extra], None, "hull")
 
 
 def write_model_files(model, results, sim: Path, stem: str, compile_check) -> dict[str, list[str]]:
@@ -70,15 +64,17 @@ def check_scene(path: Path, steps: int = 200) -> None:
         raise ExportError(f"{path.name} compiles but simulating it gives {', '.join(bad) or 'NaN'}")
 
 
-def write_hand_sim(design, out: Path, opts, progress, result) -> dict:
+def write_hand_sim(session, out: Path, result) -> dict:
+    design, opts, progress = session.design, session.opts, session.progress
     p = design.params
     progress("sim model", 0, 1)
-    model = hand_model(p, f"dash_{design.name}")
+    model = hand_model(p, f"dash_{design.name}", session.layout(), session.parts(), session.meshes())
     model.metadata["motor_speed"] = p.rigid.motor.no_load_speed_rpm * 2 * math.pi / 60
     progress("sim model", 1, 1)
     sim = out / "sim"
     sim.mkdir(parents=True, exist_ok=True)
-    results = collide(model, p.sim.coacd, opts.collision, opts.jobs, opts.cache_dir, progress)
+    results = session._collision.results()
+    results.update(rigid_hulls(model))
     for env, r in results.items():
         if r.method == "fallback":
             result.warnings.append(f"collision for {env}: {r.note}")

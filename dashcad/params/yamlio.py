@@ -27,7 +27,7 @@ def load_yaml(path: Path, shown: str) -> tuple[Any, dict[KeyPath, int], list[Pro
         return None, {}, [Problem(shown, "", MISSING, f"cannot read the file ({e.strerror})",
                                   "check the path and its permissions")]
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        node = yaml.compose(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None

@@ -2,17 +2,45 @@
 
 from __future__ import annotations
 
-from dashcad.parts.hand import hand_parts
+from dashcad.pipelines import Session
 
 
-def print_parts(design) -> dict:
-    return hand_parts(design.params)
+class HandSession(Session):
+    def __init__(self, design, opts, progress):
+        super().__init__(design, opts, progress)
+        self._layout = None
+        self._meshes = None
+        self._collision = None
+
+    def layout(self):
+        from dashcad.parts.hand import hand_layout
+        if self._layout is None:
+            self._layout = hand_layout(self.design.params)
+        return self._layout
+
+    def build_parts(self) -> dict:
+        from dashcad.parts.hand import hand_parts
+        return hand_parts(self.design.params, self.layout())
+
+    def meshes(self) -> dict:
+        from dashcad.assembly.hand import hand_meshes
+        if self._meshes is None:
+            self._meshes = hand_meshes(self.design.params, self.layout(), self.parts())
+        return self._meshes
+
+    def start_sim(self) -> None:
+        from dashcad.assembly.hand import COLLISION_MESHES
+        from dashcad.export import collision as col
+        p, o = self.design.params, self.opts
+        meshes = self.meshes()
+        jobs = [col.Job(k, *meshes[k]) for k in COLLISION_MESHES]
+        self._collision = col.start(jobs, p.sim.coacd, o.collision, o.jobs, o.cache_dir, self.progress)
+
+    def write_sim(self, out, result) -> dict:
+        from dashcad.export.sim_hand import write_hand_sim
+        if self._collision is None:
+            self.start_sim()
+        return write_hand_sim(self, out, result)
 
 
-def print_warnings(design) -> list[str]:
-    return []
-
-
-def write_sim(design, out, opts, progress, result) -> dict:
-    from dashcad.export.sim_hand import write_hand_sim
-    return write_hand_sim(design, out, opts, progress, result)
+Job = HandSession
