@@ -64,9 +64,10 @@ def _compile_visual(model):
 
 def render_model(model, qpos_deg: dict[str, float] | None = None, width: int = 800, height: int = 800,
                  azimuth: float = 140.0, elevation: float = -15.0, highlight: dict[str, tuple] | None = None,
-                 distance_scale: float = 1.0) -> np.ndarray:
+                 distance_scale: float = 1.0, part_colors: dict[str, tuple] | None = None) -> np.ndarray:
     """A shaded picture of ``model`` at ``qpos_deg``; ``highlight`` recolours geoms of the
-    named links (link -> rgba)."""
+    named links (link -> rgba), ``part_colors`` the geoms of printed parts (part -> rgba;
+    key "" for bought parts such as motors)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     import shutil
 
@@ -80,6 +81,13 @@ def render_model(model, qpos_deg: dict[str, float] | None = None, width: int = 8
             if jid >= 0:
                 slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
                 d.qpos[m.jnt_qposadr[jid]] = v / 1000.0 if slide else math.radians(v)
+        if part_colors is not None:
+            for lk in model.links:
+                for i, vis in enumerate(lk.visuals):
+                    if vis.part in part_colors:
+                        g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{lk.name}_visual_{i}")
+                        m.geom_matid[g] = -1
+                        m.geom_rgba[g] = part_colors[vis.part]
         if highlight:
             for link, rgba in highlight.items():
                 bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link)

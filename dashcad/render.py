@@ -92,7 +92,7 @@ def render_views(views: list[list[Item]], width: int = 640, height: int = 480, a
     out = []
     try:
         with mujoco.Renderer(model, height, width) as r:
-            for vi, ids in enumerate(geoms):
+            for vi in range(len(geoms)):
                 for vj, other in enumerate(geoms):
                     for name, rgba in other:
                         gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)

@@ -39,4 +39,4 @@ reference:
   hand_length_mm: 208          # Table 9.1
   hand_index: 40               # Table 9.1
   palm_width_mm: 84            # Table 9.1
-  print_hours: 83              # §5.4.2 (design 5, print 83, assemble 6.5 h)
+  iteration_print_hours: 83    # §5.4.2 (design 5, print 83, assemble 6.5 h)

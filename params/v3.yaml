@@ -46,4 +46,4 @@ reference:
   finger_strength_n: 34.5      # Table 5.3
   hand_length_mm: 208          # Table 9.1
   hand_index: 40               # Table 9.1
-  print_hours: 67.25           # §5.4.3
+  iteration_print_hours: 67.25 # §5.4.3 (motor housing reprinted too)

@@ -34,4 +34,4 @@ reference:
   finger_strength_n: 51.8      # Table 5.3
   hand_length_mm: 208          # Table 9.1
   hand_index: 40               # Table 9.1
-  print_hours: 82              # §5.4.4
+  iteration_print_hours: 82    # §5.4.4

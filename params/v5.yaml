@@ -43,4 +43,4 @@ reference:
   finger_strength_n: 27.4      # Table 5.3
   hand_length_mm: 208          # Table 9.1
   hand_index: 40               # Table 9.1
-  print_hours: 24              # §5.4.5 (only the fingers reprinted)
+  iteration_print_hours: 24    # §5.4.5 (only the fingers reprinted)

@@ -36,5 +36,6 @@ reference:
   hand_length_mm: 204          # Table 9.1
   hand_index: 45               # Table 9.1
   palm_width_mm: 92            # Table 9.1
+  finger_length_mm: null       # not given for v6 (45 + 18 + 35 = 98 by Table 7.1)
   finger_strength_n: null      # not measured for v6
-  print_hours: null
+  iteration_print_hours: null

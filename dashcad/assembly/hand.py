@@ -138,17 +138,17 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
     # ---- palm link: palm, finger bases, rigid parts, pulleys, motors
     T_h = lay.rigid.T_palm_housing
     T_arm = parts["arm_mount"].placements[0]
-    visuals = [MeshRef("palm", np.eye(4), soft)]
+    visuals = [MeshRef("palm", np.eye(4), soft, "palm")]
     palm_parts = [inertial_of("palm", soft, fill["palm"])]
     for fid in ALL_FINGERS:
         T = lay.palm.T_palm_finger[fid]
-        visuals.append(MeshRef("finger_base", T, soft))
+        visuals.append(MeshRef("finger_base", T, soft, "finger"))
         palm_parts.append(inertial_of("finger_base", soft, fill["finger"], T))
     for key, T in (("top_plate", np.eye(4)), ("motor_housing", T_h), ("arm_mount", T_arm)):
-        visuals.append(MeshRef(key, T, hard))
+        visuals.append(MeshRef(key, T, hard, key))
         palm_parts.append(inertial_of(key, hard, fill[key], T))
     for T in T_housing_pulleys(p, lay.rigid):
-        visuals.append(MeshRef("pulley", T_h @ T, hard))
+        visuals.append(MeshRef("pulley", T_h @ T, hard, "pulley"))
         palm_parts.append(inertial_of("pulley", hard, fill["pulley"], T_h @ T))
     h = p.rigid.housing
     pocket_top = -(h.chamber_depth_mm + h.floor_mm)
@@ -181,7 +181,7 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
             Ts = T_link_segment(lay, link)
             ine = inertial_of(f"finger_{link}", soft, fill["finger"], Ts)
             links.append(Link(f"{fid}_{link}", parent, T_pl, joint, ine,
-                              (MeshRef(f"finger_{link}", Ts, soft),), f"finger_{link}_envelope", Ts))
+                              (MeshRef(f"finger_{link}", Ts, soft, "finger"),), f"finger_{link}_envelope", Ts))
             parent, T_parent_prev, prev_origin = f"{fid}_{link}", np.eye(4), origin
     tip = fl.tip_point - fl.link_origin("distal")
     sites = [Site(f"{fid}_tip", f"{fid}_distal", tuple(float(x) for x in tip)) for fid in ALL_FINGERS]

@@ -20,6 +20,7 @@ class MeshRef:
     mesh: str
     T_link_mesh: np.ndarray
     material: str  # display material key (rgba looked up by the exporter)
+    part: str = ""  # the printed part this mesh comes from ("" for bought parts)
 
 
 @dataclass(frozen=True)

@@ -161,13 +161,12 @@ class Pending:
 
     def results(self) -> dict[str, Result]:
         results = dict(self._done)
-        total, n = len(self._futures), 0
+        total = len(self._futures)
         if self._progress:
             self._progress("collision", 0, total)
-        for fut in as_completed(self._futures):
+        for n, fut in enumerate(as_completed(self._futures), start=1):
             res = fut.result()
             results[res.name] = res
-            n += 1
             if self._progress:
                 self._progress("collision", n, total)
         self._pool.shutdown()

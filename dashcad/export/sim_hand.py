@@ -68,7 +68,7 @@ def write_hand_sim(session, out: Path, result) -> dict:
     design, opts, progress = session.design, session.opts, session.progress
     p = design.params
     progress("sim model", 0, 1)
-    model = hand_model(p, f"dash_{design.name}", session.layout(), session.parts(), session.meshes())
+    model = session.model()
     model.metadata["motor_speed"] = p.rigid.motor.no_load_speed_rpm * 2 * math.pi / 60
     progress("sim model", 1, 1)
     sim = out / "sim"

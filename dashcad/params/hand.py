@@ -243,7 +243,7 @@ class Reference:
     hand_length_mm: float | None = fld(None, unit="mm")
     hand_index: float | None = fld(None)
     palm_width_mm: float | None = fld(None, unit="mm")
-    print_hours: float | None = fld(None, unit="h")
+    iteration_print_hours: float | None = fld(None, unit="h", doc="printing time of that iteration (§5.4)")
 
 
 @dataclass(frozen=True)

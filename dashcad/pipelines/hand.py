@@ -28,6 +28,14 @@ class HandSession(Session):
             self._meshes = hand_meshes(self.design.params, self.layout(), self.parts())
         return self._meshes
 
+    def model(self):
+        """The kinematic model (no collision meshes)."""
+        from dashcad.assembly.hand import hand_model
+        if getattr(self, "_model", None) is None:
+            d = self.design
+            self._model = hand_model(d.params, f"dash_{d.name}", self.layout(), self.parts(), self.meshes())
+        return self._model
+
     def start_sim(self) -> None:
         from dashcad.assembly.hand import COLLISION_MESHES
         from dashcad.export import collision as col

@@ -1,0 +1,227 @@
+"""``dashcad diff A B``: what changed between two designs, and what to reprint.
+
+Parameters are compared on the resolved values (after ``extends``); parts on their
+geometry (canonical mesh hash, else exact booleans and surface deviation), so a parameter
+that does not shape a part never puts it on the reprint list. A part whose shape is the
+same but whose place on the hand differs (a finger moved on the palm) is ``moved``: it can
+be reused. The simulation model is compared link by link and joint by joint.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dashcad.analysis.identity import compare
+from dashcad.analysis.printmodel import estimate
+from dashcad.errors import DashcadError
+
+UNITS = {"_mm": "mm", "_deg": "deg", "_g": "g", "_nm": "N m", "_mpa": "MPa", "_s": "s", "_kgm2": "kg m^2",
+         "_g_cm3": "g/cm^3", "_mm3_s": "mm^3/s", "_rpm": "rpm", "_n": "N", "_nms": "N m s/rad", "_h": "h"}
+COLOURS = {"changed": (1.0, 0.55, 0.1, 1.0), "added": (0.2, 0.75, 0.3, 1.0), "removed": (0.9, 0.2, 0.2, 1.0),
+           "moved": (0.3, 0.55, 1.0, 1.0), "identical": (0.78, 0.78, 0.8, 1.0)}
+
+
+def unit_of(key: str) -> str:
+    for suffix in sorted(UNITS, key=len, reverse=True):
+        if key.endswith(suffix):
+            return UNITS[suffix]
+    return ""
+
+
+def _flatten(node, prefix=()) -> dict[str, object]:
+    out = {}
+    if isinstance(node, dict):
+        for k, v in node.items():
+            out.update(_flatten(v, prefix + (k,)))
+    else:
+        out[".".join(prefix)] = node
+    return out
+
+
+def param_changes(a, b) -> list[dict]:
+    fa, fb = _flatten(a.plain()), _flatten(b.plain())
+    out = []
+    for key in sorted(set(fa) | set(fb)):
+        va, vb = fa.get(key), fb.get(key)
+        if va != vb:
+            out.append({"key": key, "a": va, "b": vb, "unit": unit_of(key)})
+    return out
+
+
+def _same_placements(pa, pb, tol=1e-6) -> bool:
+    return len(pa) == len(pb) and all(np.allclose(x, y, atol=tol) for x, y in zip(pa, pb, strict=True))
+
+
+def part_verdicts(parts_a: dict, parts_b: dict, params_b) -> list[dict]:
+    from dashcad.export.printfiles import printed
+    out = []
+    for name in sorted(set(parts_a) | set(parts_b)):
+        pa, pb = parts_a.get(name), parts_b.get(name)
+        row = {"part": name}
+        if pa is None or pb is None:
+            row["verdict"] = "added" if pa is None else "removed"
+        else:
+            c = compare(pa.solid, pb.solid)
+            if c.identical:
+                row["verdict"] = "identical" if _same_placements(pa.placements, pb.placements) else "moved"
+            else:
+                row.update(verdict="changed", added_mm3=round(c.added_mm3, 2), removed_mm3=round(c.removed_mm3, 2),
+                           max_deviation_mm=round(c.max_deviation_mm, 3), bbox_change_mm=list(c.bbox_change_mm))
+        if pb is not None:
+            pp = printed(pb)
+            est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], params_b.materials[pb.material], params_b.print)
+            row.update(quantity=pb.quantity, material=pb.material, mass_g=round(est.mass_g, 2),
+                       print_time_h=round(est.time_s / 3600, 2))
+        out.append(row)
+    return out
+
+
+def _model_numbers(model) -> dict:
+    nums = {}
+    for lk in model.links:
+        nums[f"link {lk.name} mass_g"] = round(lk.inertial.mass_g, 4)
+        if lk.parent is not None:
+            nums[f"link {lk.name} joint_offset_mm"] = round(float(np.linalg.norm(lk.T_parent_link[:3, 3])), 4)
+        if lk.joint is not None:
+            j = lk.joint
+            nums[f"joint {j.name} range_deg"] = [round(j.range[0], 3), round(j.range[1], 3)]
+            nums[f"joint {j.name} stiffness_nmm"] = round(j.stiffness, 3)
+    for t in model.tendons:
+        for jn, c in t.coefs.items():
+            nums[f"tendon {t.name} {jn} coef"] = round(c, 5)
+        nums[f"tendon {t.name} offset_rad"] = round(t.offset_rad, 5)
+    return nums
+
+
+def sim_changes(model_a, model_b) -> list[dict]:
+    na, nb = _model_numbers(model_a), _model_numbers(model_b)
+    return [{"key": k, "a": na.get(k), "b": nb.get(k)} for k in sorted(set(na) | set(nb)) if na.get(k) != nb.get(k)]
+
+
+def diff(a, b) -> dict:
+    """The whole comparison as plain data (what --json prints)."""
+    from dashcad import families
+    if a.family != b.family:
+        raise DashcadError(f"cannot diff a {a.family} design ({a.name}) against a {b.family} design ({b.name})\n"
+                           "  fix:  compare two designs of the same family (dashcad list shows them)")
+    fam = families.get(a.family)
+    sa, sb = fam.Job(a, None, None), fam.Job(b, None, None)
+    parts = part_verdicts(sa.parts(), sb.parts(), b.params)
+    reprint = [p for p in parts if p["verdict"] in ("changed", "added")]
+    reuse = [p["part"] for p in parts if p["verdict"] in ("identical", "moved")]
+    total_mass = sum(p["mass_g"] * p["quantity"] for p in reprint)
+    total_time = sum(p["print_time_h"] * p["quantity"] for p in reprint)
+    out = {
+        "a": a.name, "b": b.name, "family": a.family,
+        "parameters": param_changes(a, b),
+        "parts": parts,
+        "reprint": [{k: p[k] for k in ("part", "quantity", "material", "mass_g", "print_time_h")} for p in reprint],
+        "reprint_total": {"mass_g": round(total_mass, 1), "print_time_h": round(total_time, 1)},
+        "reuse": reuse,
+    }
+    if hasattr(sa, "model"):
+        out["simulation"] = sim_changes(sa.model(), sb.model())
+    return out
+
+
+def format_text(d: dict) -> str:
+    lines = [f"dashcad diff {d['a']} -> {d['b']} ({d['family']})", "", "parameters:"]
+    if not d["parameters"]:
+        lines.append("  (no changes)")
+    for c in d["parameters"]:
+        u = f" {c['unit']}" if c["unit"] else ""
+        lines.append(f"  {c['key']}: {c['a']} -> {c['b']}{u}")
+    lines += ["", "parts:"]
+    for p in d["parts"]:
+        extra = ""
+        if p["verdict"] == "changed":
+            bb = ", ".join(f"{x:+.2f}" for x in p["bbox_change_mm"])
+            extra = (f"  +{p['added_mm3']:.0f} / -{p['removed_mm3']:.0f} mm^3, max deviation "
+                     f"{p['max_deviation_mm']:.2f} mm, size change ({bb}) mm")
+        lines.append(f"  {p['part']:<16} {p['verdict']:<10}{extra}")
+    lines += ["", f"reprint for {d['b']} (given a printed {d['a']}):"]
+    if not d["reprint"]:
+        lines.append("  nothing: every part can be reused")
+    for r in d["reprint"]:
+        lines.append(f"  {r['part']:<16} x{r['quantity']:<3} {r['material']:<20} {r['mass_g'] * r['quantity']:7.1f} g"
+                     f"  ~{r['print_time_h'] * r['quantity']:5.1f} h")
+    if d["reprint"]:
+        t = d["reprint_total"]
+        lines.append(f"  {'total':<16} {'':<24} {t['mass_g']:7.1f} g  ~{t['print_time_h']:5.1f} h")
+    lines.append(f"reuse: {', '.join(d['reuse']) if d['reuse'] else '(none)'}")
+    if "simulation" in d:
+        lines += ["", "simulation:"]
+        sim = _group_fingers(d["simulation"])
+        if not sim:
+            lines.append("  (no changes)")
+        lines += [f"  {k}: {a} -> {b}" for k, a, b in sim]
+    return "\n".join(lines)
+
+
+def _group_fingers(rows: list[dict]) -> list[tuple[str, object, object]]:
+    """Fold the identical changes of the four identical fingers into one line."""
+    groups: dict[tuple, list[str]] = {}
+    order = []
+    for r in rows:
+        key = r["key"]
+        parts = key.split(" ")
+        name = parts[1] if len(parts) > 1 else ""
+        fid, _, rest = name.partition("_")
+        generic = " ".join([parts[0], f"*_{rest}" if fid in ("th", "if", "mf", "rf") else name] + parts[2:])
+        if fid in ("th", "if", "mf", "rf") and len(parts) > 2 and parts[2].startswith(fid + "_"):
+            generic = " ".join([parts[0], f"*_{rest}", "*_" + parts[2].partition("_")[2]] + parts[3:])
+        g = (generic, repr(r["a"]), repr(r["b"]))
+        if g not in groups:
+            groups[g] = []
+            order.append(g)
+        groups[g].append(fid)
+    out = []
+    for g in order:
+        generic, a, b = g
+        fids = groups[g]
+        label = generic.replace("*", "/".join(fids)) if len(fids) < 4 else generic.replace("*_", "<f>_")
+        out.append((label, a, b))
+    return out
+
+
+def diff_png(a, b, d: dict, path, size: int = 560) -> None:
+    """Side-by-side pictures of A and B at the home pose, parts coloured by verdict."""
+    from PIL import Image, ImageDraw
+
+    from dashcad import families
+    from dashcad.posed import render_model
+    from dashcad.render import save_png
+    verdict = {p["part"]: p["verdict"] for p in d["parts"]}
+    images = []
+    for design, side in ((a, "a"), (b, "b")):
+        s = families.get(design.family).Job(design, None, None)
+        colours = {}
+        for part, v in verdict.items():
+            if side == "a" and v == "added" or side == "b" and v == "removed":
+                continue
+            colours[part] = COLOURS[v]
+        images.append(render_model(s.model(), {}, size, size, part_colors=colours))
+    cap = 28
+    legend = 26
+    sheet = Image.new("RGB", (2 * size + 12, size + cap + legend + 8), (255, 255, 255))
+    draw = ImageDraw.Draw(sheet)
+    for i, (img, design) in enumerate(zip(images, (a, b), strict=True)):
+        x = 4 + i * (size + 4)
+        draw.text((x + 6, 6), f"{design.name}", fill=(10, 10, 10))
+        sheet.paste(Image.fromarray(img), (x, cap))
+    x = 8
+    for v in ("identical", "moved", "changed", "added", "removed"):
+        rgb = tuple(int(255 * c) for c in COLOURS[v][:3])
+        draw.rectangle((x, size + cap + 8, x + 14, size + cap + 22), fill=rgb)
+        draw.text((x + 20, size + cap + 9), v, fill=(10, 10, 10))
+        x += 110
+    n = len(d["reprint"])
+    draw.text((x + 10, size + cap + 9), f"reprint {n} part{'s' if n != 1 else ''}: "
+              + ", ".join(r["part"] for r in d["reprint"]), fill=(10, 10, 10))
+    save_png(np.asarray(sheet), path)
+
+
+def fmt_angle(x: float) -> str:
+    return f"{math.degrees(x):.1f}"

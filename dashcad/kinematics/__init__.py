@@ -1,0 +1,1 @@
+"""Kinematics shared by the simulator checks, metrics and calibration code."""
