@@ -38,6 +38,7 @@ def workspace(model, finger: str, grid: int = GRID) -> Workspace:
     lim = joint_ranges_rad(model, tip.link)
     axes = [np.linspace(lo, hi, grid) for lo, hi in lim]
     q = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
+    q = np.vstack([q, np.zeros((1, len(axes)))])  # and the zero pose itself
     pts = fk_points(model, tip.link, tip.pos_mm, q)
     vox = np.unique(np.floor(pts / VOXEL_MM).astype(np.int64), axis=0)
     return Workspace(frozenset(map(tuple, vox)), len(q))

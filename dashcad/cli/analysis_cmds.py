@@ -73,7 +73,8 @@ def metrics_cmd(obj, designs, compare, as_json) -> None:
     click.echo(compare_table(rows))
     click.echo("\nper part (each copy):")
     for name, p in m["parts"].items():
-        click.echo(f"  {name:<16} x{p['quantity']:<3} {p['mass_g']:8.1f} g  ~{p['print_time_h']:5.1f} h  {p['material']}")
+        click.echo(f"  {name:<16} x{p['quantity']:<3} {p['mass_g']:8.1f} g  ~{p['print_time_h']:5.1f} h"
+                   f"  {p['material']}")
     for mat, f in m["filament"].items():
         click.echo(f"  filament {mat}: {f['mass_g']:.0f} g, {f['length_m']:.0f} m of 1.75 mm")
     click.echo(f"  workspace: {m['workspace_method']}")

@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from dashcad.assembly.hand import hand_model
 from dashcad.errors import ExportError
 from dashcad.export import collision as col
 from dashcad.export.actuation import write_actuation
