@@ -44,6 +44,14 @@ class BuildOptions:
     def targets(self) -> tuple[str, ...]:
         return TARGETS if self.only is None else (self.only,)
 
+    def targets_for(self, design) -> tuple[str, ...]:
+        """The targets to build: families without a simulation model (coupon studies)
+        build only print files unless sim is asked for explicitly (an error then)."""
+        from dashcad import families
+        if self.only is None and not getattr(families.get(design.family).Job, "has_sim", True):
+            return ("print",)
+        return self.targets
+
 
 @dataclass
 class BuildResult:
@@ -99,7 +107,7 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
             sec = old.get("targets", {}).get(t)
             if sec and sec.get("key") == keys[t] and _intact(final, _target_files(old, t)):
                 reusable[t] = sec
-        if all(t in reusable for t in opts.targets):
+        if all(t in reusable for t in opts.targets_for(design)):
             return BuildResult(final, old, up_to_date=True)
 
     Path(opts.out_dir).mkdir(parents=True, exist_ok=True)
@@ -119,9 +127,10 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
         file_targets: dict[str, str] = {}
         from dashcad import families
         session = families.get(design.family).Job(design, opts, progress)
-        if "sim" in opts.targets:
+        targets = opts.targets_for(design)
+        if "sim" in targets:
             session.start_sim()  # CoACD runs in the background while the print files are written
-        for t in opts.targets:
+        for t in targets:
             t0 = time.perf_counter()
             section = _build_target(session, t, tmp, opts, progress, result)
             section["key"] = keys[t]
@@ -131,7 +140,7 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
                 file_targets[rel] = t
         # keep the other target's outputs when they are still current
         for t, sec in reusable.items():
-            if t in opts.targets:
+            if t in targets:
                 continue
             for rel in _target_files(old, t):
                 (tmp / rel).parent.mkdir(parents=True, exist_ok=True)

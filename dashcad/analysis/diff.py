@@ -55,7 +55,7 @@ def _same_placements(pa, pb, tol=1e-6) -> bool:
 
 
 def part_verdicts(parts_a: dict, parts_b: dict, params_b) -> list[dict]:
-    from dashcad.export.printfiles import printed
+    from dashcad.export.printfiles import printed, settings_for
     out = []
     for name in sorted(set(parts_a) | set(parts_b)):
         pa, pb = parts_a.get(name), parts_b.get(name)
@@ -71,7 +71,8 @@ def part_verdicts(parts_a: dict, parts_b: dict, params_b) -> list[dict]:
                            max_deviation_mm=round(c.max_deviation_mm, 3), bbox_change_mm=list(c.bbox_change_mm))
         if pb is not None:
             pp = printed(pb)
-            est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], params_b.materials[pb.material], params_b.print)
+            est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], params_b.materials[pb.material],
+                           settings_for(pp, params_b.print))
             row.update(quantity=pb.quantity, material=pb.material, mass_g=round(est.mass_g, 2),
                        print_time_h=round(est.time_s / 3600, 2))
         out.append(row)

@@ -123,6 +123,10 @@ class Model:
     timestep_s: float = 0.001
     solver: str = "Newton"
     metadata: dict = field(default_factory=dict)
+    # loop closures: as stiff as the timestep allows (solref time constant >= 2 dt) and
+    # almost hard (solimp near 1), else MuJoCo's mass-scaled softness lets light links sag
+    eq_solref: tuple[float, float] = (0.002, 1.0)
+    eq_solimp: tuple[float, float, float] = (0.999, 0.9999, 0.0001)
 
     def link(self, name: str) -> Link:
         return next(lk for lk in self.links if lk.name == name)
@@ -143,5 +147,5 @@ class Model:
             else:
                 j = next(j for j in self.joints if j.name == a.target)
                 v = self.home_qpos.get(j.name, 0.0)
-                out.append(v / 1000.0 if j.kind == "slide" else math.radians(v))
+                out.append((v / 1000.0 if j.kind == "slide" else math.radians(v)) + a.bias_offset)
         return [float(np.clip(u, *a.ctrlrange)) for u, a in zip(out, self.actuators, strict=True)]

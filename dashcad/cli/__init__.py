@@ -45,4 +45,4 @@ def main() -> None:
         sys.exit(130)
 
 
-from dashcad.cli import analysis_cmds, build_cmd, params_cmds  # noqa: E402,F401  (register commands)
+from dashcad.cli import analysis_cmds, build_cmd, delta_cmds, params_cmds  # noqa: E402,F401  (register commands)

@@ -83,7 +83,8 @@ def metrics_cmd(obj, designs, compare, as_json) -> None:
 @cli.command("render")
 @click.argument("design")
 @click.option("-o", "--output", help="PNG to write (default out/<design>/render_<pose>.png).")
-@click.option("--pose", default="home", show_default=True, help="home, curl, fist, spread or pinch.")
+@click.option("--pose", default="home", show_default=True,
+              help="hand: home, curl, fist, spread, pinch; delta: home, reach, side, low, high.")
 @click.option("--size", default=900, show_default=True, type=click.IntRange(64, 4096))
 @click.option("--azimuth", default=135.0, show_default=True)
 @click.option("--elevation", default=-15.0, show_default=True)
@@ -92,13 +93,16 @@ def render_cmd(obj, design, output, pose, size, azimuth, elevation) -> None:
     """A shaded picture of the assembled design, posed with the simulation model's joints."""
     from dashcad import families
     from dashcad.params import load_design
-    from dashcad.posed import POSES, pose_qpos, render_model
+    from dashcad.posed import render_model
     from dashcad.render import save_png
-    if pose not in POSES:
-        raise DashcadError(f"unknown pose '{pose}'\n  fix:  use one of: {', '.join(POSES)}")
     d = load_design(design, obj["params_dir"])
+    session = families.get(d.family).Job(d, None, None)
+    if not hasattr(session, "model"):
+        raise DashcadError(f"{d.name} is a {d.family}: it has no assembled model to render\n"
+                           f"  fix:  see out/{d.name}/preview.png after 'dashcad build {d.name}'")
+    if pose not in session.poses:
+        raise DashcadError(f"unknown pose '{pose}'\n  fix:  use one of: {', '.join(session.poses)}")
     path = _writable(output) if output else Path("out") / d.name / f"render_{pose}.png"
     path.parent.mkdir(parents=True, exist_ok=True)
-    model = families.get(d.family).Job(d, None, None).model()
-    save_png(render_model(model, pose_qpos(model, pose), size, size, azimuth, elevation), path)
+    save_png(render_model(session.model(), session.pose_qpos(pose), size, size, azimuth, elevation), path)
     click.echo(f"{d.name} ({pose}): {path}")

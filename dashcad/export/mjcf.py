@@ -28,6 +28,18 @@ def _joint_value(j, v: float) -> float:
     return v / 1000.0 if j.kind == "slide" else math.radians(v)
 
 
+def _joint_attrs(j) -> dict[str, str]:
+    """A joint's attributes in MJCF units; its class holds the family's, the joint only
+    what differs."""
+    attrs = {"type": j.kind, "axis": vec(j.axis),
+             "range": vec([_joint_value(j, j.range[0]), _joint_value(j, j.range[1])]),
+             "damping": num(j.damping), "armature": num(j.armature)}
+    if j.stiffness:
+        k = j.stiffness / 1000.0 if j.kind == "hinge" else j.stiffness * 1000.0  # N*mm/rad -> N*m/rad; N/mm -> N/m
+        attrs.update(stiffness=num(k), springref=num(_joint_value(j, j.springref)))
+    return attrs
+
+
 def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
     """``collisions``: envelope mesh name -> its hull mesh names (assets)."""
     root = ET.Element("mujoco", model=model.name)
@@ -46,14 +58,7 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
     for j in model.joints:
         families.setdefault(j.cls, j)
     for cls, j in families.items():
-        d = ET.SubElement(d0, "default", {"class": cls})
-        attrs = {"type": j.kind, "axis": vec(j.axis),
-                 "range": vec([_joint_value(j, j.range[0]), _joint_value(j, j.range[1])]),
-                 "damping": num(j.damping), "armature": num(j.armature)}
-        if j.stiffness:
-            k = j.stiffness / 1000.0 if j.kind == "hinge" else j.stiffness * 1000.0  # N*mm/rad -> N*m/rad; N/mm -> N/m
-            attrs.update(stiffness=num(k), springref=num(_joint_value(j, j.springref)))
-        ET.SubElement(d, "joint", attrs)
+        ET.SubElement(ET.SubElement(d0, "default", {"class": cls}), "joint", _joint_attrs(j))
     if model.actuators:
         a0 = model.actuators[0]
         d = ET.SubElement(d0, "default", {"class": "actuator"})
@@ -82,13 +87,16 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
         b = ET.SubElement(parent, "body", name=lk.name)
         if lk.parent is None:
             b.set("childclass", model.name)
-        _pose(b, model.T_world_root if lk.parent is None else lk.T_parent_link)
+        _pose(b, model.T_world_root @ lk.T_parent_link if lk.parent is None else lk.T_parent_link)
         ine = lk.inertial
         I = ine.inertia_g_mm2 * 1e-9
         ET.SubElement(b, "inertial", pos=vec(np.asarray(ine.com_mm) / 1000.0), mass=num(ine.mass_g / 1000.0),
                       fullinertia=vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
         if lk.joint is not None:
-            ET.SubElement(b, "joint", {"name": lk.joint.name, "class": lk.joint.cls})
+            attrs = {"name": lk.joint.name, "class": lk.joint.cls}
+            base = _joint_attrs(families[lk.joint.cls])
+            attrs.update({k: v for k, v in _joint_attrs(lk.joint).items() if base.get(k) != v})
+            ET.SubElement(b, "joint", attrs)
         for i, v in enumerate(lk.visuals):
             g = ET.SubElement(b, "geom", {"name": f"{lk.name}_visual_{i}", "class": "visual", "mesh": v.mesh,
                                           "material": v.material})
@@ -114,10 +122,11 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
         eq = ET.SubElement(root, "equality")
         for c in model.connects:
             ET.SubElement(eq, "connect", name=c.name, body1=c.link1, body2=c.link2,
-                          anchor=vec(np.asarray(c.pos1_mm) / 1000.0), solref="0.002 1")
+                          anchor=vec(np.asarray(c.pos1_mm) / 1000.0), solref=vec(model.eq_solref),
+                          solimp=vec(model.eq_solimp))
         for c in model.couplings:
             ET.SubElement(eq, "joint", joint1=c.joint1, joint2=c.joint2, polycoef=vec([0, c.coef, 0, 0, 0]),
-                          solref="0.002 1")
+                          solref=vec(model.eq_solref), solimp=vec(model.eq_solimp))
     if model.tendons:
         ten = ET.SubElement(root, "tendon")
         for t in model.tendons:

@@ -18,8 +18,10 @@ VERSION = 1
 
 
 def write_preview(parts: dict, params, path: Path, title: str, cache_dir: Path | None = None,
-                  size: int = 300) -> None:
+                  size: int | None = None) -> None:
     from dashcad.export.collision import default_cache_dir
+    many = len(parts) > 9
+    size = size or (200 if many else 300)
     cache = (cache_dir or default_cache_dir()) / "thumbs"
     names = sorted(parts)
     pps = {n: printed(parts[n]) for n in names}
@@ -51,5 +53,6 @@ def write_preview(parts: dict, params, path: Path, title: str, cache_dir: Path |
     labels = []
     for n in names:
         sx, sy, sz = pps[n].bbox_mm
-        labels.append(f"{title}: {n} x{pps[n].quantity}  ({sx:.0f}x{sy:.0f}x{sz:.0f} mm)")
-    save_png(grid([images[n] for n in names], labels, cols=min(3, len(names))), path)
+        labels.append(f"{n} x{pps[n].quantity}" if many else
+                      f"{title}: {n} x{pps[n].quantity}  ({sx:.0f}x{sy:.0f}x{sz:.0f} mm)")
+    save_png(grid([images[n] for n in names], labels, cols=6 if many else min(3, len(names))), path)

@@ -29,16 +29,26 @@ class PrintedPart:
     volume_mm3: float
     area_mm2: float
     bbox_mm: tuple[float, float, float]
+    thin_regions: tuple = ()
+    infill: float | None = None
 
 
 def printed(part) -> PrintedPart:
     v, f = arrays(part.solid)
-    w = frames.apply(part.print_transform(), v)
+    T = part.print_transform()
+    w = frames.apply(T, v)
     tri = w[f]
     area = float(np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum() / 2)
     size = w.max(axis=0) - w.min(axis=0)
     return PrintedPart(part.name, part.material, part.quantity, w, f, float(part.solid.volume()), area,
-                       tuple(float(round(s, 4)) for s in size))
+                       tuple(float(round(s, 4)) for s in size), tuple(r.moved(T) for r in part.thin_regions),
+                       part.infill)
+
+
+def settings_for(pp: PrintedPart, settings):
+    """The print settings of one part (its own infill, when it has one)."""
+    import dataclasses
+    return settings if pp.infill is None else dataclasses.replace(settings, infill=pp.infill)
 
 
 def fits(size, volume) -> bool:
@@ -84,7 +94,7 @@ def write_print(parts: dict, params, design_name: str, out: Path) -> dict:
                 "  fix:  choose a larger printer (print.printer) or shrink the part")
         data = write_stl(pdir / f"{name}.stl", pp.vertices, pp.faces, f"dashcad {__version__} {design_name} {name} mm")
         mat = params.materials[pp.material]
-        est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], mat, params.print)
+        est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], mat, settings_for(pp, params.print))
         entries.append({
             "name": name,
             "file": f"print/{name}.stl",

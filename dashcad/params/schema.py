@@ -90,6 +90,13 @@ def convert(tp: Any, value: Any, path: KeyPath, ctx: Ctx) -> Any:
             if c is not MISSING:
                 out[str(k)] = c
         return out
+    if origin is list:
+        (it,) = get_args(tp)
+        if not isinstance(value, list) or not value:
+            ctx.problem(path, value, "must be a non-empty list", "write it as [a, b, c]")
+            return MISSING
+        items = [convert(it, v, path, ctx) for v in value]
+        return MISSING if any(i is MISSING for i in items) else tuple(items)
     if origin is tuple:
         args = get_args(tp)
         if not isinstance(value, list | tuple) or len(value) != len(args):

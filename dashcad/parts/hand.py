@@ -34,6 +34,8 @@ class Part:
     placements: tuple[np.ndarray, ...]  # T_palm_part of every copy
     instance_names: tuple[str, ...] = field(default=())
     note: str = ""
+    thin_regions: tuple = ()  # regions meant to be thinner than a nozzle (living hinges), part frame
+    infill: float | None = None  # overrides print.infill for this part
 
     def print_transform(self) -> np.ndarray:
         """T_print_part: oriented, resting on z = 0, centred on the bed origin."""

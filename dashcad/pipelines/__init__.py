@@ -28,3 +28,9 @@ class Session:
 
     def write_sim(self, out, result) -> dict:
         raise NotImplementedError
+
+    poses: tuple[str, ...] = ()
+
+    def pose_qpos(self, pose: str) -> dict[str, float]:
+        """Joint values (deg / mm) of a named pose of the model."""
+        raise NotImplementedError

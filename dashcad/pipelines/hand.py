@@ -36,6 +36,15 @@ class HandSession(Session):
             self._model = hand_model(d.params, f"dash_{d.name}", self.layout(), self.parts(), self.meshes())
         return self._model
 
+    @property
+    def poses(self):
+        from dashcad.posed import POSES
+        return tuple(POSES)
+
+    def pose_qpos(self, pose: str) -> dict[str, float]:
+        from dashcad.posed import pose_qpos
+        return pose_qpos(self.model(), pose)
+
     def start_sim(self) -> None:
         from dashcad.assembly.hand import COLLISION_MESHES
         from dashcad.export import collision as col

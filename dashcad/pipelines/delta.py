@@ -1,0 +1,96 @@
+"""The compliant delta pipeline (one delta or the two-delta gripper)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dashcad import frames
+from dashcad.parts.hand import UPRIGHT, Part
+from dashcad.pipelines import Session
+
+FLIP = frames.from_rotation(frames.rot_x(180.0))
+
+
+class DeltaSession(Session):
+    def build_parts(self) -> dict:
+        from dashcad.layout.delta import home_position
+        from dashcad.params.delta import TipShape
+        from dashcad.parts import delta as dparts
+        p = self.design.params
+        n = p.gripper.deltas
+        top, thin = dparts.delta_top(p)
+        home = frames.translation(*home_position(p))
+        place = tuple(home for _ in range(n))
+        tip_orient = UPRIGHT if p.fingertip.shape is TipShape.SPHERICAL else FLIP
+        return {
+            "delta_top": Part("delta_top", top, p.material, n, UPRIGHT, place, note=(
+                "printed flat: platform and legs in one piece; the legs fold down at their top side hinges"),
+                thin_regions=thin),
+            "carriage_mount": Part("carriage_mount", dparts.carriage_mount(p), p.mount_material, 3 * n, UPRIGHT,
+                                   tuple(np.eye(4) for _ in range(3 * n))),
+            "base_plate": Part("base_plate", dparts.base_plate(p), p.mount_material, n, UPRIGHT,
+                               tuple(np.eye(4) for _ in range(n))),
+            "fingertip": Part("fingertip", dparts.fingertip(p), p.fingertip.material, n, tip_orient, place,
+                              infill=p.fingertip.infill,
+                              note="pad face down" if tip_orient is FLIP else "stem down"),
+        }
+
+    def print_warnings(self) -> list[str]:
+        p = self.design.params
+        out = []
+        for key, t in (("leg.hinge_thickness_mm", p.leg.hinge_thickness_mm),
+                       ("leg.side_hinge_thickness_mm", p.leg.side_hinge_thickness_mm)):
+            if t < p.print.nozzle_mm:
+                out.append(f"delta_top: {key} = {t} mm is thinner than the {p.print.nozzle_mm} mm nozzle: the "
+                           f"hinges print as a single extrusion line (the {p.printer.name} prints lines down to "
+                           f"{p.printer.min_line_mm} mm); enable thin-wall printing in the slicer (Cura: 'Print "
+                           "Thin Walls', PrusaSlicer: 'Detect thin walls') or use a 0.25 mm nozzle")
+            layers = t / p.print.layer_height_mm
+            if key.startswith("leg.side") and abs(layers - round(layers)) > 0.05:
+                out.append(f"delta_top: the side hinges ({t} mm) are {layers:.2f} layers of "
+                           f"{p.print.layer_height_mm} mm; the slicer will round them")
+        return out
+
+    def meshes(self):
+        from dashcad.assembly.delta import delta_meshes
+        if getattr(self, "_meshes", None) is None:
+            self._meshes = delta_meshes(self.design.params)
+        return self._meshes
+
+    def model(self):
+        from dashcad.assembly.delta import delta_model
+        if getattr(self, "_model", None) is None:
+            d = self.design
+            self._model = delta_model(d.params, d.name, meshes=self.meshes())
+        return self._model
+
+    @property
+    def poses(self):
+        from dashcad.assembly.delta import DELTA_POSES
+        return DELTA_POSES
+
+    def pose_qpos(self, pose: str) -> dict[str, float]:
+        from dashcad.assembly.delta import joint_values, named_target
+        from dashcad.errors import DashcadError
+        if pose not in self.poses:
+            raise DashcadError(f"unknown pose '{pose}' for a delta\n  fix:  use one of: {', '.join(self.poses)}")
+        return joint_values(self.design.params, named_target(self.design.params, pose))
+
+    def start_sim(self) -> None:
+        from dashcad.export import collision as col
+        p, o = self.design.params, self.opts
+        meshes = self.meshes()
+        names = ("leg_tab", "leg_btail", "leg_beamA", "leg_beamB", "leg_ttail", "platform")
+        cfg = getattr(p, "sim_coacd", None)
+        method = "hull" if cfg is None else o.collision  # delta bodies are near-convex: hulls
+        self._collision = col.start([col.Job(k, *meshes[k]) for k in names], cfg, method, o.jobs, o.cache_dir,
+                                    self.progress)
+
+    def write_sim(self, out, result) -> dict:
+        from dashcad.export.sim_delta import write_delta_sim
+        if getattr(self, "_collision", None) is None:
+            self.start_sim()
+        return write_delta_sim(self, out, result)
+
+
+Job = DeltaSession
