@@ -130,12 +130,18 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
         targets = opts.targets_for(design)
         if "sim" in targets:
             session.start_sim()  # CoACD runs in the background while the print files are written
+        background: list = []
         for t in targets:
             t0 = time.perf_counter()
-            section = _build_target(session, t, tmp, opts, progress, result)
+            section = _build_target(session, t, tmp, opts, progress, result, background)
             section["key"] = keys[t]
             manifest["targets"][t] = section
             result.timings[t] = time.perf_counter() - t0
+        for job in background:  # the preview, drawn while the sim target was built
+            job.join()
+            if job.error is not None:
+                raise job.error
+        for t in targets:
             for rel in _files_under(tmp, t):
                 file_targets[rel] = t
         # keep the other target's outputs when they are still current
@@ -180,8 +186,28 @@ def _swap(tmp: Path, final: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
+class _Background:
+    """A thread that keeps its exception for the caller (pictures render in parallel
+    with the simulation export: MuJoCo's renderer runs outside the GIL)."""
+
+    def __init__(self, fn, *args):
+        import threading
+        self.error = None
+
+        def run():
+            try:
+                fn(*args)
+            except BaseException as e:  # noqa: BLE001 - re-raised by the build
+                self.error = e
+        self.thread = threading.Thread(target=run, daemon=True)
+        self.thread.start()
+
+    def join(self) -> None:
+        self.thread.join()
+
+
 def _build_target(session, target: str, out: Path, opts: BuildOptions, progress: Progress,
-                  result: BuildResult) -> dict:
+                  result: BuildResult, background: list) -> dict:
     design = session.design
     if target == "print":
         progress("geometry", 0, 1)
@@ -194,9 +220,13 @@ def _build_target(session, target: str, out: Path, opts: BuildOptions, progress:
         result.warnings += session.print_warnings()
         if opts.preview:
             from dashcad.export.preview import write_preview
-            progress("preview", 0, 1)
-            write_preview(parts, design.params, out / "preview.png", design.name, opts.cache_dir)
-            progress("preview", 1, 1)
+            args = (parts, design.params, out / "preview.png", design.name, opts.cache_dir)
+            if "sim" in opts.targets_for(design):
+                background.append(_Background(write_preview, *args))
+            else:
+                progress("preview", 0, 1)
+                write_preview(*args)
+                progress("preview", 1, 1)
         section["params_hash"] = design.params_hash
         return section
     if target == "sim":

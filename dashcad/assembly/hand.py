@@ -99,13 +99,16 @@ COLLISION_MESHES = ("palm_envelope",) + tuple(f"finger_{k}_envelope" for k in FI
 HULL_MESHES = ("top_plate", "motor_housing_envelope", "arm_mount")
 
 
-def hand_meshes(p: HandParams, lay: HandLayout, parts: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Every mesh the model uses, by name (mm): link meshes, their envelopes, rigid parts."""
+def hand_meshes(p: HandParams, lay: HandLayout, parts: dict,
+                known: dict | None = None) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Every mesh the model uses, by name (mm): link meshes, their envelopes, rigid parts
+    (``known`` ones are taken as given)."""
     fl = lay.finger
-    meshes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    meshes: dict[str, tuple[np.ndarray, np.ndarray]] = dict(known or {})
     for link in LINKS:
         meshes[f"finger_{link}"] = arrays(finger_part.link_solid(fl, link))
-        meshes[f"finger_{link}_envelope"] = arrays(finger_part.link_solid(fl, link, cavities=False))
+        if f"finger_{link}_envelope" not in meshes:
+            meshes[f"finger_{link}_envelope"] = arrays(finger_part.link_solid(fl, link, cavities=False))
     for key in ("palm", "top_plate", "motor_housing", "arm_mount", "pulley"):
         meshes[key] = arrays(parts[key].solid)
     meshes["motor_housing_envelope"] = arrays(envelope(p, "motor_housing", lay))

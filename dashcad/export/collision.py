@@ -176,6 +176,28 @@ class Pending:
         return results
 
 
+class Combined:
+    """Several batches started at different times, collected as one."""
+
+    def __init__(self, batches: list[Pending], progress=None):
+        self._batches, self._progress = batches, progress
+
+    def results(self) -> dict[str, Result]:
+        total = sum(len(b._futures) for b in self._batches)
+        done = 0
+        if self._progress:
+            self._progress("collision", 0, total)
+        out = {}
+        for b in self._batches:
+            def step(stage, n, tot, base=done):
+                if self._progress and n:
+                    self._progress("collision", base + n, total)
+            b._progress = step
+            out.update(b.results())
+            done += len(b._futures)
+        return out
+
+
 def start(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None = None,
           cache_dir: Path | None = None, progress: Callable[[str, int, int], None] | None = None) -> Pending:
     """Start decomposing every job; cached and convex ones are answered at once."""

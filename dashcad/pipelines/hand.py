@@ -46,12 +46,26 @@ class HandSession(Session):
         return pose_qpos(self.model(), pose)
 
     def start_sim(self) -> None:
-        from dashcad.assembly.hand import COLLISION_MESHES
+        """Start the collision decompositions as early as possible: the finger links'
+        envelopes are cheap, so their jobs start before the palm is even built."""
+        from dashcad.assembly.hand import COLLISION_MESHES, FINGER_LINKS
         from dashcad.export import collision as col
+        from dashcad.parts.finger import link_solid
+        from dashcad.parts.solid import arrays
         p, o = self.design.params, self.opts
-        meshes = self.meshes()
-        jobs = [col.Job(k, *meshes[k]) for k in COLLISION_MESHES]
-        self._collision = col.start(jobs, p.sim.coacd, o.collision, o.jobs, o.cache_dir, self.progress)
+        fl = self.layout().finger
+        early = {f"finger_{k}_envelope": arrays(link_solid(fl, k, cavities=False)) for k in FINGER_LINKS}
+        # the palm (the slowest decomposition) gets a core of its own once it is built
+        import os
+        n = o.jobs or os.cpu_count() or 1
+        first = col.start([col.Job(k, *v) for k, v in early.items()], p.sim.coacd, o.collision, max(1, n - 1),
+                          o.cache_dir)
+        if self._meshes is None:
+            from dashcad.assembly.hand import hand_meshes
+            self._meshes = hand_meshes(p, self.layout(), self.parts(), early)
+        rest = [col.Job(k, *self._meshes[k]) for k in COLLISION_MESHES if k not in early]
+        second = col.start(rest, p.sim.coacd, o.collision, 1, o.cache_dir)
+        self._collision = col.Combined([first, second], self.progress)
 
     def write_sim(self, out, result) -> dict:
         from dashcad.export.sim_hand import write_hand_sim
