@@ -19,7 +19,7 @@ from dashcad.parts.solid import arrays
 
 def _job(link: str) -> col.Job:
     p = design("v7").params
-    fl = finger_layout(p.finger, p.sim.mcp_side_at, p.sim.mcp_fwd_at)
+    fl = finger_layout(p)
     return col.Job(f"finger_{link}_envelope", *arrays(link_solid(fl, link, cavities=False)))
 
 

@@ -22,7 +22,7 @@ def ngon_area(d: float) -> float:
 
 def layout(name):
     p = design(name).params
-    return finger_layout(p.finger, p.sim.mcp_side_at, p.sim.mcp_fwd_at)
+    return finger_layout(p)
 
 
 @pytest.mark.parametrize("name", HAND_DESIGNS)

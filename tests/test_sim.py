@@ -149,7 +149,7 @@ def test_masses_and_inertia_follow_the_printed_geometry(built):
     # exact: the distal link's mass is its mesh volume * density * the finger's fill factor
     from dashcad.layout.finger import finger_layout
     from dashcad.parts.finger import link_solid
-    fl = finger_layout(p.finger, p.sim.mcp_side_at, p.sim.mcp_fwd_at)
+    fl = finger_layout(p)
     vol = link_solid(fl, "distal").volume()
     from dashcad.assembly.hand import _fill
     expected = vol * p.soft.density_g_cm3 / 1000 * _fill(hand_parts_of(name)["finger"], p)
@@ -206,3 +206,13 @@ def test_geometric_tendon_model_without_calibration(params_copy, tmp_path):
         f.tendons.flexion_offset_mm / r)
     curl = next(mo for mo in act["motors"] if mo["name"] == "if_m2")
     assert "if_mcp_fwd" in curl["joints"]  # the curl tendon also crosses the MCP
+
+
+def test_sim_outputs_are_byte_identical(tmp_path):
+    from dashcad.build import BuildOptions, build
+    digests = []
+    for out in ("a", "b"):
+        build(design("v7"), BuildOptions(out_dir=tmp_path / out, only="sim", collision="hull", preview=False))
+        folder = tmp_path / out / "v7"
+        digests.append({str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()})
+    assert digests[0].keys() == digests[1].keys() and digests[0] == digests[1]

@@ -31,6 +31,7 @@ from dashcad.params.delta import DeltaParams, TipShape
 from dashcad.parts import delta as dparts
 from dashcad.parts.primitives import box, cylinder_z, union
 from dashcad.parts.solid import arrays, transform
+from dashcad.units import mm_to_m
 
 ACTUATOR_BODY_MM = 60.0  # visual length of an actuator body below the carriage's zero
 
@@ -182,9 +183,9 @@ def delta_model(p: DeltaParams, name: str, prefix: str = "", T_world_base: np.nd
                       ("fingertip",), (T_plat_tip,)))
     sites = [Site(P + "ee", P + "platform", (-q0[0], -q0[1], 0.0)),
              Site(P + "tip", P + "platform", (-q0[0], -q0[1], tip_z + contact))]
-    actuators = [Actuator(f"{P}act{i}", f"{P}act{i}", "joint", (0.0, p.actuator.usable_mm / 1000.0),
+    actuators = [Actuator(f"{P}act{i}", f"{P}act{i}", "joint", (0.0, mm_to_m(p.actuator.usable_mm)),
                           sim.actuator_kp_n_m, sim.actuator_kv_ns_m, (-p.actuator.max_force_n, p.actuator.max_force_n),
-                          h0[i] / 1000.0) for i in range(3)]
+                          mm_to_m(float(h0[i]))) for i in range(3)]
     excludes = []
     names = [lk.name for lk in links]
     for a in range(len(names)):
@@ -258,8 +259,8 @@ def cartesian_model(p: DeltaParams, name: str, meshes: dict | None = None) -> Mo
     sites = [Site(s.name, "ee_z", tuple(np.asarray(s.pos_mm) + q0)) for s in full.sites]
     force = 3 * p.actuator.max_force_n
     acts = [Actuator(axis, axis, "joint",
-                     ((pos0[j] + ranges[axis][0]) / 1000, (pos0[j] + ranges[axis][1]) / 1000),
-                     p.sim.actuator_kp_n_m, p.sim.actuator_kv_ns_m, (-force, force), pos0[j] / 1000.0)
+                     (mm_to_m(float(pos0[j] + ranges[axis][0])), mm_to_m(float(pos0[j] + ranges[axis][1]))),
+                     p.sim.actuator_kp_n_m, p.sim.actuator_kv_ns_m, (-force, force), mm_to_m(float(pos0[j])))
             for j, axis in enumerate("xyz")]
     return Model(name, links, meshes, full.materials, sites, [], acts,
                  [("base", "ee_x"), ("base", "ee_y"), ("base", "ee_z"), ("ee_x", "ee_z")],

@@ -27,6 +27,7 @@ from dashcad.parts import finger as finger_part
 from dashcad.parts.hand import HandLayout, T_housing_pulleys, envelope, hand_layout, hand_parts
 from dashcad.parts.primitives import box, union
 from dashcad.parts.solid import arrays, transform
+from dashcad.units import nmm_to_nm
 
 FINGER_LINKS = ("knuckle", "proximal", "middle", "distal")
 JOINT_OF = {"knuckle": "mcp_side", "proximal": "mcp_fwd", "middle": "pip", "distal": "dip"}
@@ -70,7 +71,7 @@ def joint_dynamics(p: HandParams, specs: dict[str, Joint], coefs: dict[int, dict
     for fam, j in specs.items():
         c2 = sum(c.get(fam, 0.0) ** 2 for c in coefs.values())
         J = sim.armature_kgm2 + c2 * m.reflected_inertia_kgm2
-        k_total = j.stiffness / 1000.0 + c2 * sim.actuator_kp_nm
+        k_total = nmm_to_nm(j.stiffness) + c2 * sim.actuator_kp_nm
         damping = 2.0 * sim.damping_ratio * math.sqrt(k_total * J)
         out[fam] = Joint(j.name, j.kind, j.axis, j.range, j.cls, j.stiffness, 0.0, damping, J,
                          j.derivation + f"; armature {J:.3g} kg m^2, damping {damping:.3g} N m s/rad")

@@ -138,6 +138,8 @@ class Model:
     def home_ctrl(self) -> list[float]:
         """Actuator commands that hold the home pose (tendon offsets + coefs at home)."""
         import math
+
+        from dashcad.units import mm_to_m
         out = []
         for a in self.actuators:
             if a.on == "tendon":
@@ -147,5 +149,5 @@ class Model:
             else:
                 j = next(j for j in self.joints if j.name == a.target)
                 v = self.home_qpos.get(j.name, 0.0)
-                out.append((v / 1000.0 if j.kind == "slide" else math.radians(v)) + a.bias_offset)
+                out.append((mm_to_m(v) if j.kind == "slide" else math.radians(v)) + a.bias_offset)
         return [float(np.clip(u, *a.ctrlrange)) for u, a in zip(out, self.actuators, strict=True)]

@@ -5,7 +5,6 @@ jointpos/tendonpos sensors, a ``home`` keyframe; and a scene.xml that includes i
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -13,10 +12,11 @@ import numpy as np
 from dashcad import frames
 from dashcad.assembly.model import Model
 from dashcad.export.xmlfmt import num, to_string, vec
+from dashcad.units import deg_to_rad, g_mm2_to_kg_m2, g_to_kg, mm_to_m, n_per_mm_to_n_per_m, nmm_to_nm
 
 
 def _pose(el: ET.Element, T_mm: np.ndarray) -> None:
-    p = T_mm[:3, 3] / 1000.0
+    p = mm_to_m(T_mm[:3, 3])
     if np.abs(p).max() > 1e-12:
         el.set("pos", vec(p))
     q = frames.quat_wxyz(T_mm[:3, :3])
@@ -25,7 +25,7 @@ def _pose(el: ET.Element, T_mm: np.ndarray) -> None:
 
 
 def _joint_value(j, v: float) -> float:
-    return v / 1000.0 if j.kind == "slide" else math.radians(v)
+    return mm_to_m(v) if j.kind == "slide" else deg_to_rad(v)
 
 
 def _joint_attrs(j) -> dict[str, str]:
@@ -35,7 +35,7 @@ def _joint_attrs(j) -> dict[str, str]:
              "range": vec([_joint_value(j, j.range[0]), _joint_value(j, j.range[1])]),
              "damping": num(j.damping), "armature": num(j.armature)}
     if j.stiffness:
-        k = j.stiffness / 1000.0 if j.kind == "hinge" else j.stiffness * 1000.0  # N*mm/rad -> N*m/rad; N/mm -> N/m
+        k = nmm_to_nm(j.stiffness) if j.kind == "hinge" else n_per_mm_to_n_per_m(j.stiffness)
         attrs.update(stiffness=num(k), springref=num(_joint_value(j, j.springref)))
     return attrs
 
@@ -89,8 +89,8 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
             b.set("childclass", model.name)
         _pose(b, model.T_world_root @ lk.T_parent_link if lk.parent is None else lk.T_parent_link)
         ine = lk.inertial
-        I = ine.inertia_g_mm2 * 1e-9
-        ET.SubElement(b, "inertial", pos=vec(np.asarray(ine.com_mm) / 1000.0), mass=num(ine.mass_g / 1000.0),
+        I = g_mm2_to_kg_m2(ine.inertia_g_mm2)
+        ET.SubElement(b, "inertial", pos=vec(mm_to_m(ine.com_mm)), mass=num(g_to_kg(ine.mass_g)),
                       fullinertia=vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
         if lk.joint is not None:
             attrs = {"name": lk.joint.name, "class": lk.joint.cls}
@@ -111,7 +111,7 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
                 k += 1
         for s in model.sites:
             if s.link == lk.name:
-                ET.SubElement(b, "site", name=s.name, pos=vec(np.asarray(s.pos_mm) / 1000.0))
+                ET.SubElement(b, "site", name=s.name, pos=vec(mm_to_m(s.pos_mm)))
         bodies[lk.name] = b
 
     if model.excludes:
@@ -122,7 +122,7 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
         eq = ET.SubElement(root, "equality")
         for c in model.connects:
             ET.SubElement(eq, "connect", name=c.name, body1=c.link1, body2=c.link2,
-                          anchor=vec(np.asarray(c.pos1_mm) / 1000.0), solref=vec(model.eq_solref),
+                          anchor=vec(mm_to_m(c.pos1_mm)), solref=vec(model.eq_solref),
                           solimp=vec(model.eq_solimp))
         for c in model.couplings:
             ET.SubElement(eq, "joint", joint1=c.joint1, joint2=c.joint2, polycoef=vec([0, c.coef, 0, 0, 0]),
@@ -160,7 +160,7 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
 def scene(model_file: str, name: str, T_world_root: np.ndarray, extent_m: float) -> str:
     root = ET.Element("mujoco", model=f"{name} scene")
     ET.SubElement(root, "include", file=model_file)
-    centre = T_world_root[:3, 3] / 1000.0 + np.array([0, 0, extent_m / 4])
+    centre = mm_to_m(T_world_root[:3, 3]) + np.array([0, 0, extent_m / 4])
     ET.SubElement(root, "statistic", center=vec(centre), extent=num(extent_m))
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "headlight", diffuse="0.6 0.6 0.6", ambient="0.3 0.3 0.3", specular="0 0 0")

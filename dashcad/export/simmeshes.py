@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 
 from dashcad.export.stl import write_stl
+from dashcad.units import mm_to_m
 
 
 def write_mesh_m(path: Path, vertices_mm: np.ndarray, faces: np.ndarray) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_stl(path, np.asarray(vertices_mm, dtype=float) / 1000.0, faces, f"dashcad {path.stem} m")
+    write_stl(path, mm_to_m(vertices_mm), faces, f"dashcad {path.stem} m")
 
 
 def visual_meshes(model) -> list[str]:

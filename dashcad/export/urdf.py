@@ -5,7 +5,6 @@ the meshes. Joint stiffness has no URDF element; it is in the MJCF and actuation
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -13,10 +12,11 @@ import numpy as np
 from dashcad import frames
 from dashcad.assembly.model import Model
 from dashcad.export.xmlfmt import num, to_string, vec
+from dashcad.units import deg_to_rad, g_mm2_to_kg_m2, g_to_kg, mm_to_m
 
 
 def _origin(parent: ET.Element, T_mm: np.ndarray) -> None:
-    ET.SubElement(parent, "origin", xyz=vec(T_mm[:3, 3] / 1000.0), rpy=vec(frames.rpy(T_mm[:3, :3])))
+    ET.SubElement(parent, "origin", xyz=vec(mm_to_m(T_mm[:3, 3])), rpy=vec(frames.rpy(T_mm[:3, :3])))
 
 
 def joint_limits(model: Model) -> dict[str, tuple[float, float]]:
@@ -51,9 +51,9 @@ def urdf(model: Model, collisions: dict[str, list[str]], sidecar_comment: str = 
         el = ET.SubElement(root, "link", name=lk.name)
         ine = lk.inertial
         inertial = ET.SubElement(el, "inertial")
-        ET.SubElement(inertial, "origin", xyz=vec(np.asarray(ine.com_mm) / 1000.0), rpy="0 0 0")
-        ET.SubElement(inertial, "mass", value=num(ine.mass_g / 1000.0))
-        I = ine.inertia_g_mm2 * 1e-9
+        ET.SubElement(inertial, "origin", xyz=vec(mm_to_m(ine.com_mm)), rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=num(g_to_kg(ine.mass_g)))
+        I = g_mm2_to_kg_m2(ine.inertia_g_mm2)
         ET.SubElement(inertial, "inertia", ixx=num(I[0, 0]), ixy=num(I[0, 1]), ixz=num(I[0, 2]),
                       iyy=num(I[1, 1]), iyz=num(I[1, 2]), izz=num(I[2, 2]))
         for i, v in enumerate(lk.visuals):
@@ -79,7 +79,7 @@ def urdf(model: Model, collisions: dict[str, list[str]], sidecar_comment: str = 
             _origin(je, lk.T_parent_link)
             ET.SubElement(je, "axis", xyz=vec(j.axis))
             lo, hi = j.range
-            conv = math.radians if j.kind == "hinge" else (lambda x: x / 1000.0)
+            conv = deg_to_rad if j.kind == "hinge" else mm_to_m
             effort, velocity = limits[j.name]
             ET.SubElement(je, "limit", lower=num(conv(lo)), upper=num(conv(hi)), effort=num(effort),
                           velocity=num(velocity))
@@ -94,5 +94,5 @@ def urdf(model: Model, collisions: dict[str, list[str]], sidecar_comment: str = 
         je = ET.SubElement(root, "joint", name=f"{s.name}_frame", type="fixed")
         ET.SubElement(je, "parent", link=s.link)
         ET.SubElement(je, "child", link=s.name)
-        ET.SubElement(je, "origin", xyz=vec(np.asarray(s.pos_mm) / 1000.0), rpy="0 0 0")
+        ET.SubElement(je, "origin", xyz=vec(mm_to_m(s.pos_mm)), rpy="0 0 0")
     return to_string(root)

@@ -48,6 +48,7 @@ class FingerLayout:
     channels: tuple[Channel, ...]
     lengths: tuple[float, ...]  # per link, in LINKS order
     mcp_fwd_at: float
+    nozzle_mm: float  # the walls the layout keeps (knot pockets) are at least this thick
 
     def length(self, link: str) -> float:
         return self.lengths[LINKS.index(link)]
@@ -64,8 +65,6 @@ class FingerLayout:
     @property
     def half_t(self) -> float:
         return self.p.thickness_mm / 2
-
-    nozzle_hint = 0.4  # walls next to knot pockets, mm (the print nozzle of the template)
 
     @property
     def channel_r(self) -> float:
@@ -123,7 +122,9 @@ def link_lengths(p: Finger, mcp_side_at: float, mcp_fwd_at: float) -> dict[str, 
     }
 
 
-def finger_layout(p: Finger, mcp_side_at: float, mcp_fwd_at: float) -> FingerLayout:
+def finger_layout(hand) -> FingerLayout:
+    """The finger layout of a hand design (``HandParams``)."""
+    p, mcp_side_at, mcp_fwd_at = hand.finger, hand.sim.mcp_side_at, hand.sim.mcp_fwd_at
     ll = link_lengths(p, mcp_side_at, mcp_fwd_at)
     z_side = ll["base"]
     z_fwd = z_side + ll["knuckle"]
@@ -158,6 +159,7 @@ def finger_layout(p: Finger, mcp_side_at: float, mcp_fwd_at: float) -> FingerLay
         channels=channels,
         lengths=tuple(ll[k] for k in LINKS),
         mcp_fwd_at=mcp_fwd_at,
+        nozzle_mm=hand.print.nozzle_mm,
     )
 
 

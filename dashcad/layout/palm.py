@@ -69,7 +69,7 @@ def thumb_position(p: HandParams) -> tuple[float, float]:
 
 
 def palm_layout(p: HandParams) -> PalmLayout:
-    fl = finger_layout(p.finger, p.sim.mcp_side_at, p.sim.mcp_fwd_at)
+    fl = finger_layout(p)
     pa, f = p.palm, p.finger
     base_h = f.base_height_mm
     r_pass = fl.channel_r + f.tendons.passage_clearance_mm

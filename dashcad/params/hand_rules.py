@@ -95,7 +95,7 @@ def check_design_space_raw(data: dict, ctx: Ctx) -> None:
 
 def _creases(p: HandParams, ctx: Ctx) -> None:
     f, nozzle = p.finger, p.print.nozzle_mm
-    fl = finger_layout(f, p.sim.mcp_side_at, p.sim.mcp_fwd_at)
+    fl = finger_layout(p)
     beside = {"pip_crease": (("proximal", f.proximal_length_mm), ("middle", f.middle_length_mm)),
               "dip_crease": (("middle", f.middle_length_mm), ("distal", f.distal_length_mm))}
     for key, phalanges in beside.items():
@@ -157,7 +157,7 @@ def _mcp(p: HandParams, ctx: Ctx) -> None:
 
 def _channels(p: HandParams, ctx: Ctx) -> None:
     f, nozzle = p.finger, p.print.nozzle_mm
-    fl = finger_layout(f, p.sim.mcp_side_at, p.sim.mcp_fwd_at)
+    fl = finger_layout(p)
     r, rm = fl.channel_r, f.mcp.diameter_mm / 2
     keys = {"lateral_pos": "lateral_offset_mm", "lateral_neg": "lateral_offset_mm",
             "flexion": "flexion_offset_mm", "curl": "curl_offset_mm"}

@@ -81,7 +81,7 @@ def knot_hole(fl: FingerLayout, ch: Channel, z: float) -> Manifold:
         c = c.translate((x_from, 0.0, 0.0))
         return (c if sign > 0 else c.mirror((1.0, 0.0, 0.0))).translate((0.0, ch.y, z))
     # the counterbore's floor stays a wall clear of the channel it joins (no knife edge)
-    floor = max(fl.half_w - t.knot_depth_mm, abs(ch.x) + fl.channel_r + 2 * fl.nozzle_hint)
+    floor = max(fl.half_w - t.knot_depth_mm, abs(ch.x) + fl.channel_r + 2 * fl.nozzle_mm)
     return union([bore(t.channel_diameter_mm, abs(ch.x)), bore(t.knot_diameter_mm, floor)])
 
 

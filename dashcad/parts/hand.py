@@ -59,7 +59,7 @@ class HandLayout:
 
 
 def hand_layout(p: HandParams) -> HandLayout:
-    return HandLayout(finger_layout(p.finger, p.sim.mcp_side_at, p.sim.mcp_fwd_at), palm_layout(p), rigid_layout(p))
+    return HandLayout(finger_layout(p), palm_layout(p), rigid_layout(p))
 
 
 def T_palm_housing(p: HandParams, rl: RigidLayout) -> np.ndarray:
