@@ -48,7 +48,7 @@ class BuildOptions:
         """The targets to build: families without a simulation model (coupon studies)
         build only print files unless sim is asked for explicitly (an error then)."""
         from dashcad import families
-        if self.only is None and not getattr(families.get(design.family).Job, "has_sim", True):
+        if self.only is None and not getattr(families.get(design.family).SESSION, "has_sim", True):
             return ("print",)
         return self.targets
 
@@ -126,7 +126,7 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
         }
         file_targets: dict[str, str] = {}
         from dashcad import families
-        session = families.get(design.family).Job(design, opts, progress)
+        session = families.session(design, opts, progress)
         targets = opts.targets_for(design)
         if "sim" in targets:
             session.start_sim()  # CoACD runs in the background while the print files are written

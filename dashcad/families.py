@@ -16,6 +16,11 @@ def get(family: str) -> ModuleType:
     return importlib.import_module(FAMILY_MODULES[family])
 
 
+def session(design, opts=None, progress=None):
+    """The build session of a design's family (lazy parts, model, collision)."""
+    return get(design.family).SESSION(design, opts, progress)
+
+
 def parts_of(design) -> dict:
     """The printed parts of any design (no build options needed)."""
-    return get(design.family).Job(design, None, None).parts()
+    return session(design).parts()

@@ -107,8 +107,7 @@ def diff(a, b) -> dict:
     if a.family != b.family:
         raise DashcadError(f"cannot diff a {a.family} design ({a.name}) against a {b.family} design ({b.name})\n"
                            "  fix:  compare two designs of the same family (dashcad list shows them)")
-    fam = families.get(a.family)
-    sa, sb = fam.Job(a, None, None), fam.Job(b, None, None)
+    sa, sb = families.session(a), families.session(b)
     parts = part_verdicts(sa.parts(), sb.parts(), b.params)
     reprint = [p for p in parts if p["verdict"] in ("changed", "added")]
     reuse = [p["part"] for p in parts if p["verdict"] in ("identical", "moved")]
@@ -197,7 +196,7 @@ def diff_png(a, b, d: dict, path, size: int = 560) -> None:
     verdict = {p["part"]: p["verdict"] for p in d["parts"]}
     images = []
     for design, side in ((a, "a"), (b, "b")):
-        s = families.get(design.family).Job(design, None, None)
+        s = families.session(design)
         colours = {}
         for part, v in verdict.items():
             if side == "a" and v == "added" or side == "b" and v == "removed":

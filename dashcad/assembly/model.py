@@ -97,15 +97,6 @@ class Connect:
     pos2_mm: tuple[float, float, float]
 
 
-@dataclass(frozen=True)
-class JointCoupling:
-    """joint1 = coef * joint2 (an ideal parallelogram keeps its tails parallel)."""
-
-    joint1: str
-    joint2: str
-    coef: float
-
-
 @dataclass
 class Model:
     name: str
@@ -117,7 +108,6 @@ class Model:
     actuators: list[Actuator] = field(default_factory=list)
     excludes: list[tuple[str, str]] = field(default_factory=list)
     connects: list[Connect] = field(default_factory=list)
-    couplings: list[JointCoupling] = field(default_factory=list)
     home_qpos: dict[str, float] = field(default_factory=dict)  # joint -> deg or mm
     T_world_root: np.ndarray = field(default_factory=lambda: np.eye(4))
     timestep_s: float = 0.001

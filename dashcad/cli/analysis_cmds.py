@@ -96,7 +96,7 @@ def render_cmd(obj, design, output, pose, size, azimuth, elevation) -> None:
     from dashcad.posed import render_model
     from dashcad.render import save_png
     d = load_design(design, obj["params_dir"])
-    session = families.get(d.family).Job(d, None, None)
+    session = families.session(d)
     if not hasattr(session, "model"):
         raise DashcadError(f"{d.name} is a {d.family}: it has no assembled model to render\n"
                            f"  fix:  see out/{d.name}/preview.png after 'dashcad build {d.name}'")

@@ -49,6 +49,14 @@ def build_cmd(obj, design, out_dir, only, collision, jobs, cache_dir, force, no_
     if pr:
         for mat, tot in pr["totals"].items():
             click.echo(f"  {mat}: {tot['pieces']} pieces, {tot['mass_g']:.0f} g, ~{tot['print_time_h']:.1f} h")
+    if res.collision_stats:
+        st = res.collision_stats.values()
+        ran = [c for c in st if c["method"] in ("coacd", "fallback") and not c["cached"]]
+        cached = sum(1 for c in st if c["cached"])
+        convex = sum(1 for c in st if c["method"] in ("convex", "hull"))
+        secs = sum(c["seconds"] for c in ran)
+        click.echo(f"  collision: {len(ran)} decomposed ({secs:.1f} s of CoACD), {cached} from the cache, "
+                   f"{convex} convex hulls")
     sim = m["targets"].get("sim")
     if sim:
         click.echo(f"  sim: {sim['model']}, {sim['scene']} ({sim['links']} links, {sim['joints']} joints, "

@@ -118,15 +118,12 @@ def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
         contact = ET.SubElement(root, "contact")
         for a, b in model.excludes:
             ET.SubElement(contact, "exclude", body1=a, body2=b)
-    if model.connects or model.couplings:
+    if model.connects:
         eq = ET.SubElement(root, "equality")
         for c in model.connects:
             ET.SubElement(eq, "connect", name=c.name, body1=c.link1, body2=c.link2,
                           anchor=vec(mm_to_m(c.pos1_mm)), solref=vec(model.eq_solref),
                           solimp=vec(model.eq_solimp))
-        for c in model.couplings:
-            ET.SubElement(eq, "joint", joint1=c.joint1, joint2=c.joint2, polycoef=vec([0, c.coef, 0, 0, 0]),
-                          solref=vec(model.eq_solref), solimp=vec(model.eq_solimp))
     if model.tendons:
         ten = ET.SubElement(root, "tendon")
         for t in model.tendons:

@@ -35,7 +35,7 @@ def write_delta_sim(session, out: Path, result) -> dict:
     progress("sim model", 1, 1)
     sim = out / "sim"
     sim.mkdir(parents=True, exist_ok=True)
-    results = session._collision.results()
+    results = session.collision_results()
     results.update(sf.rigid_hulls(delta))
     collisions = sf.collision_names(results)
     progress("writing sim", 0, 1)

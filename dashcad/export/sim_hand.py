@@ -20,7 +20,7 @@ def write_hand_sim(session, out: Path, result) -> dict:
     progress("sim model", 1, 1)
     sim = out / "sim"
     sim.mkdir(parents=True, exist_ok=True)
-    results = session._collision.results()
+    results = session.collision_results()
     results.update(sf.rigid_hulls(model))
     for env, r in results.items():
         if r.method == "fallback":

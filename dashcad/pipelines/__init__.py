@@ -11,6 +11,7 @@ class Session:
     def __init__(self, design, opts, progress):
         self.design, self.opts, self.progress = design, opts, progress
         self._parts = None
+        self._collision = None
 
     def parts(self) -> dict:
         if self._parts is None:
@@ -25,6 +26,12 @@ class Session:
 
     def start_sim(self) -> None:
         """Start background work the sim target will need (optional)."""
+
+    def collision_results(self) -> dict:
+        """The collision decompositions started by start_sim (started now if need be)."""
+        if self._collision is None:
+            self.start_sim()
+        return self._collision.results()
 
     def write_sim(self, out, result) -> dict:
         raise NotImplementedError

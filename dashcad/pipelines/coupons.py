@@ -49,4 +49,4 @@ class CouponSession(Session):
                            f"  fix:  build it with 'dashcad build {self.design.name} --only print'")
 
 
-Job = CouponSession
+SESSION = CouponSession

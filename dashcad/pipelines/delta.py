@@ -78,19 +78,15 @@ class DeltaSession(Session):
 
     def start_sim(self) -> None:
         from dashcad.export import collision as col
-        p, o = self.design.params, self.opts
         meshes = self.meshes()
+        # a delta's links are bars and plates: one convex hull each is the decomposition
         names = ("leg_tab", "leg_btail", "leg_beamA", "leg_beamB", "leg_ttail", "platform")
-        cfg = getattr(p, "sim_coacd", None)
-        method = "hull" if cfg is None else o.collision  # delta bodies are near-convex: hulls
-        self._collision = col.start([col.Job(k, *meshes[k]) for k in names], cfg, method, o.jobs, o.cache_dir,
-                                    self.progress)
+        self._collision = col.start([col.Job(k, *meshes[k]) for k in names], None, "hull",
+                                    progress=self.progress)
 
     def write_sim(self, out, result) -> dict:
         from dashcad.export.sim_delta import write_delta_sim
-        if getattr(self, "_collision", None) is None:
-            self.start_sim()
         return write_delta_sim(self, out, result)
 
 
-Job = DeltaSession
+SESSION = DeltaSession

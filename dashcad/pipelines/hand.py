@@ -10,7 +10,6 @@ class HandSession(Session):
         super().__init__(design, opts, progress)
         self._layout = None
         self._meshes = None
-        self._collision = None
 
     def layout(self):
         from dashcad.parts.hand import hand_layout
@@ -69,9 +68,7 @@ class HandSession(Session):
 
     def write_sim(self, out, result) -> dict:
         from dashcad.export.sim_hand import write_hand_sim
-        if self._collision is None:
-            self.start_sim()
         return write_hand_sim(self, out, result)
 
 
-Job = HandSession
+SESSION = HandSession
