@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 
 import mujoco
 import numpy as np
@@ -115,35 +114,19 @@ def test_build_outputs_and_hinge_warning(delta_build):
         assert (delta_build / sim[key]).is_file()
 
 
-def _settle(m, d, steps):
-    for _ in range(steps):
-        mujoco.mj_step(m, d)
+@pytest.mark.parametrize("name", ["delta-pp", "delta-tpu"])
+def test_mujoco_follows_the_ik_within_half_a_millimetre(name):
+    from dashcad import families
+    from dashcad.analysis.deltatrack import track
+    rows = track(families.session(design(name)))
+    assert len(rows) >= 20
+    assert max(r["error_mm"] for r in rows) < 0.5
+    assert max(r["tilt_deg"] for r in rows) < 1.0  # reported: the ideal-hinge model keeps the platform level
 
 
-def _ee(m, d, site="ee", base="base"):
-    b = m.body(base).id
-    return d.xmat[b].reshape(3, 3).T @ (d.site(site).xpos - d.xpos[b]) * 1000.0
-
-
-def test_mujoco_follows_the_ik_within_half_a_millimetre(delta_build):
-    p = design("delta-pp").params
-    dk = delta_of(p)
-    m = mujoco.MjModel.from_xml_path(str(delta_build / "sim/scene.xml"))
-    d = mujoco.MjData(m)
-    z, radius = widest_z(dk)
-    targets = [(0, 0, 60)] + [(0.6 * radius * math.cos(t), 0.6 * radius * math.sin(t), zz)
-                              for zz in (z + 2, z + 12) for t in np.linspace(0, 2 * math.pi, 6, endpoint=False)]
-    worst = tilt_max = 0.0
-    for tgt in targets:
-        mujoco.mj_resetDataKeyframe(m, d, 0)
-        d.ctrl[:] = ik(dk, tgt) / 1000.0
-        _settle(m, d, 1500)
-        worst = max(worst, float(np.linalg.norm(_ee(m, d) - tgt)))
-        z_axis = d.xmat[m.body("platform").id].reshape(3, 3)[:, 2]
-        up = d.xmat[m.body("base").id].reshape(3, 3)[:, 2]
-        tilt_max = max(tilt_max, math.degrees(math.acos(np.clip(z_axis @ up, -1, 1))))
-    assert worst < 0.5, worst
-    assert tilt_max < 1.0  # reported: the ideal-hinge model keeps the platform level
+def test_track_cli_reports_error_and_tilt():
+    r = run("delta", "track", "delta-pp")
+    assert r.exit_code == 0 and "max error" in r.output and "max tilt" in r.output
 
 
 @pytest.mark.parametrize("scene", ["scene.xml", "gripper_scene.xml", "cartesian_scene.xml"])

@@ -162,3 +162,25 @@ def kstudy_cmd(obj, design, ks, as_json) -> None:
         click.echo(f"{r['k_mm']:>6g} {r['mean_deviation_mm']:>12.3f} {r['max_deviation_mm']:>11.3f} {flag:>11}")
     if ref is not None:
         click.echo(f"thesis (§4.4.1): about {ref} mm at k = 5; some inputs infeasible at k = 7")
+
+
+@delta_group.command("track")
+@click.argument("design")
+@_json
+@click.pass_obj
+def track_cmd(obj, design, as_json) -> None:
+    """Simulate the closed-chain MJCF under IK commands over a workspace grid: error and tilt."""
+    from dashcad import families
+    from dashcad.analysis.deltatrack import track
+    d, _ = _delta(obj, design, None)
+    rows = track(families.session(d))
+    if as_json:
+        click.echo(json.dumps({"design": d.name, "frame": FRAME, "points": rows}, indent=1))
+        return
+    click.echo(f"{'target x y z (mm)':>26}  {'error mm':>9}  {'tilt deg':>9}")
+    for r in rows:
+        t = " ".join(f"{v:7.2f}" for v in r["target_mm"])
+        click.echo(f"{t:>26}  {r['error_mm']:9.4f}  {r['tilt_deg']:9.4f}")
+    worst = max(r["error_mm"] for r in rows)
+    tilt = max(r["tilt_deg"] for r in rows)
+    click.echo(f"max error {worst:.4f} mm, max tilt {tilt:.4f} deg over {len(rows)} points")
