@@ -117,3 +117,27 @@ def test_full_v7_build_with_coacd(tmp_path, coacd_cache):
     assert methods["finger_knuckle_envelope"] == "convex"
     model = mujoco.MjModel.from_xml_path(str(tmp_path / "v7/sim/scene.xml"))
     assert model.ngeom > 40
+
+
+def test_a_fingertip_change_re_decomposes_only_the_distal_link(params_copy, tmp_path, coacd_cache):
+    from dashcad.build import BuildOptions, build
+    from dashcad.params import load_design
+    opts = BuildOptions(out_dir=tmp_path, only="sim", cache_dir=coacd_cache, preview=False)
+    build(load_design("v7", params_copy), opts)  # warms the cache (a no-op if another test did)
+    (params_copy / "v7tip.yaml").write_text("schema_version: 1\nextends: v7\nfinger: {fingertip: {thickness_mm: 8.0}}\n")
+    res = build(load_design("v7tip", params_copy), opts)
+    fresh = {k for k, v in res.collision_stats.items() if v["method"] == "coacd" and not v["cached"]}
+    assert fresh == {"finger_distal_envelope"}
+    assert res.collision_stats["palm_envelope"]["cached"] and res.collision_stats["finger_proximal_envelope"]["cached"]
+
+
+@pytest.mark.slow
+def test_benchmark_runs_and_incremental_builds_are_cheap():
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-m", "dashcad.bench", "--no-naive", "--json"], capture_output=True,
+                         text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    cold, warm, tip = (s["seconds"] for s in data["steps"])
+    assert warm < 1.0 and tip < 0.6 * cold  # generous bounds on a shared machine; the README quotes medians

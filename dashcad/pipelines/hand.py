@@ -54,17 +54,18 @@ class HandSession(Session):
         p, o = self.design.params, self.opts
         fl = self.layout().finger
         early = {f"finger_{k}_envelope": arrays(link_solid(fl, k, cavities=False)) for k in FINGER_LINKS}
-        # the palm (the slowest decomposition) gets a core of its own once it is built
         import os
         n = o.jobs or os.cpu_count() or 1
+        # with two or more processes the palm (the slowest decomposition) gets one of its
+        # own once it is built; the fingers use the others meanwhile
         first = col.start([col.Job(k, *v) for k, v in early.items()], p.sim.coacd, o.collision, max(1, n - 1),
-                          o.cache_dir)
+                          o.cache_dir) if n > 1 else None
         if self._meshes is None:
             from dashcad.assembly.hand import hand_meshes
             self._meshes = hand_meshes(p, self.layout(), self.parts(), early)
-        rest = [col.Job(k, *self._meshes[k]) for k in COLLISION_MESHES if k not in early]
+        rest = [col.Job(k, *self._meshes[k]) for k in COLLISION_MESHES if n == 1 or k not in early]
         second = col.start(rest, p.sim.coacd, o.collision, 1, o.cache_dir)
-        self._collision = col.Combined([first, second], self.progress)
+        self._collision = col.Combined([b for b in (first, second) if b is not None], self.progress)
 
     def write_sim(self, out, result) -> dict:
         from dashcad.export.sim_hand import write_hand_sim
