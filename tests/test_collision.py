@@ -124,7 +124,8 @@ def test_a_fingertip_change_re_decomposes_only_the_distal_link(params_copy, tmp_
     from dashcad.params import load_design
     opts = BuildOptions(out_dir=tmp_path, only="sim", cache_dir=coacd_cache, preview=False)
     build(load_design("v7", params_copy), opts)  # warms the cache (a no-op if another test did)
-    (params_copy / "v7tip.yaml").write_text("schema_version: 1\nextends: v7\nfinger: {fingertip: {thickness_mm: 8.0}}\n")
+    (params_copy / "v7tip.yaml").write_text(
+        "schema_version: 1\nextends: v7\nfinger: {fingertip: {thickness_mm: 8.0}}\n")
     res = build(load_design("v7tip", params_copy), opts)
     fresh = {k for k, v in res.collision_stats.items() if v["method"] == "coacd" and not v["cached"]}
     assert fresh == {"finger_distal_envelope"}

@@ -8,7 +8,7 @@ import itertools
 import numpy as np
 
 from dashcad.errors import DashcadError
-from dashcad.parts.hand import UPRIGHT, Part
+from dashcad.parts.part import UPRIGHT, Part
 from dashcad.pipelines import Session
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from dashcad import frames
-from dashcad.parts.hand import UPRIGHT, Part
+from dashcad.parts.part import UPRIGHT, Part
 from dashcad.pipelines import Session
 
 FLIP = frames.from_rotation(frames.rot_x(180.0))
