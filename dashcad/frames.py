@@ -43,14 +43,6 @@ def rot_z(deg: float) -> np.ndarray:
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=float)
 
 
-def axis_angle(axis, rad: float) -> np.ndarray:
-    """Rotation matrix about a unit axis (Rodrigues)."""
-    a = np.asarray(axis, dtype=float)
-    a = a / np.linalg.norm(a)
-    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(rad) * K + (1 - math.cos(rad)) * K @ K
-
-
 def apply(T: np.ndarray, points) -> np.ndarray:
     P = np.asarray(points, dtype=float)
     return P @ T[:3, :3].T + T[:3, 3]

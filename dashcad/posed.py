@@ -6,7 +6,6 @@ what you see is what the simulator gets. Poses are fractions of each joint's ran
 
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 from pathlib import Path
@@ -40,73 +39,66 @@ def pose_qpos(model, pose: str) -> dict[str, float]:
     return out
 
 
-def _compile_visual(model):
+def compile_visual(model, look: bool = True):
+    """Compile ``model``'s MJCF with its visual meshes only (no collision hulls) into an
+    MjModel; ``look`` adds dashcad's picture lighting. The temporary files are removed
+    once MuJoCo has read them."""
+    import shutil
+
     import mujoco
 
     from dashcad.export.mjcf import mjcf
     from dashcad.export.simmeshes import visual_meshes, write_mesh_m
-    tmp = tempfile.mkdtemp(prefix="dashcad-render-")
-    for name in visual_meshes(model):
-        write_mesh_m(Path(tmp) / "meshes" / "visual" / f"{name}.stl", *model.meshes[name])
-    path = Path(tmp) / "model.xml"
-    xml = mjcf(model, {})
-    look = ('<visual><headlight ambient="0.45 0.45 0.45" diffuse="0.55 0.55 0.55" specular="0.05 0.05 0.05"/>'
-            '<rgba haze="1 1 1 1"/><quality shadowsize="4096"/></visual>'
-            '<asset><texture type="skybox" builtin="gradient" rgb1="1 1 1" rgb2="0.82 0.86 0.92" '
-            'width="64" height="384"/></asset>')
-    head = xml.index(">", xml.index("<mujoco")) + 1
-    xml = xml[:head] + look + xml[head:]
-    xml = xml.replace("<worldbody>", '<worldbody><light pos="0.3 -0.4 0.8" dir="-0.3 0.4 -0.8" '
-                      'directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>', 1)
-    path.write_text(xml)
-    return mujoco.MjModel.from_xml_path(str(path)), tmp
+    from dashcad.render import look_xml
+    tmp = Path(tempfile.mkdtemp(prefix="dashcad-model-"))
+    try:
+        for name in visual_meshes(model):
+            write_mesh_m(tmp / "meshes" / "visual" / f"{name}.stl", *model.meshes[name])
+        xml = mjcf(model, {})
+        if look:
+            head = xml.index(">", xml.index("<mujoco")) + 1
+            xml = xml[:head] + look_xml() + xml[head:]
+            xml = xml.replace("<worldbody>", '<worldbody><light pos="0.3 -0.4 0.8" dir="-0.3 0.4 -0.8" '
+                              'directional="true" diffuse="0.5 0.5 0.5" castshadow="false"/>', 1)
+        (tmp / "model.xml").write_text(xml)
+        return mujoco.MjModel.from_xml_path(str(tmp / "model.xml"))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def render_model(model, qpos_deg: dict[str, float] | None = None, width: int = 800, height: int = 800,
-                 azimuth: float = 140.0, elevation: float = -15.0, highlight: dict[str, tuple] | None = None,
-                 distance_scale: float = 1.0, part_colors: dict[str, tuple] | None = None) -> np.ndarray:
-    """A shaded picture of ``model`` at ``qpos_deg``; ``highlight`` recolours geoms of the
-    named links (link -> rgba), ``part_colors`` the geoms of printed parts (part -> rgba;
-    key "" for bought parts such as motors)."""
+                 azimuth: float = 140.0, elevation: float = -15.0, distance_scale: float = 1.0,
+                 part_colors: dict[str, tuple] | None = None) -> np.ndarray:
+    """A shaded picture of ``model`` at ``qpos_deg`` (joint -> deg or mm); ``part_colors``
+    recolours the geoms of printed parts (part -> rgba)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    import shutil
-
     import mujoco
-    m, tmp = _compile_visual(model)
-    try:
-        m.vis.global_.offwidth, m.vis.global_.offheight = max(width, 640), max(height, 480)
-        d = mujoco.MjData(m)
-        for name, v in (qpos_deg or {}).items():
-            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
-            if jid >= 0:
-                slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
-                d.qpos[m.jnt_qposadr[jid]] = v / 1000.0 if slide else math.radians(v)
-        if part_colors is not None:
-            for lk in model.links:
-                for i, vis in enumerate(lk.visuals):
-                    if vis.part in part_colors:
-                        g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{lk.name}_visual_{i}")
-                        m.geom_matid[g] = -1
-                        m.geom_rgba[g] = part_colors[vis.part]
-        if highlight:
-            for link, rgba in highlight.items():
-                bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, link)
-                for g in range(m.ngeom):
-                    if m.geom_bodyid[g] == bid:
-                        m.geom_matid[g] = -1
-                        m.geom_rgba[g] = rgba
-        mujoco.mj_forward(m, d)
-        lo = np.min(d.geom_xpos, axis=0) - m.geom_rbound.max()
-        hi = np.max(d.geom_xpos, axis=0) + m.geom_rbound.max()
-        cam = mujoco.MjvCamera()
-        cam.lookat[:] = (lo + hi) / 2
-        cam.distance = 0.8 * np.linalg.norm(hi - lo) * distance_scale
-        cam.azimuth, cam.elevation = azimuth, elevation
-        opt = mujoco.MjvOption()
-        opt.geomgroup[:] = 0
-        opt.geomgroup[2] = 1
-        with mujoco.Renderer(m, height, width) as r:
-            r.update_scene(d, camera=cam, scene_option=opt)
-            return r.render().copy()
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+
+    from dashcad.units import deg_to_rad, mm_to_m
+    m = compile_visual(model)
+    m.vis.global_.offwidth, m.vis.global_.offheight = max(width, 640), max(height, 480)
+    d = mujoco.MjData(m)
+    for name, v in (qpos_deg or {}).items():
+        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid >= 0:
+            slide = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_SLIDE
+            d.qpos[m.jnt_qposadr[jid]] = mm_to_m(v) if slide else deg_to_rad(v)
+    for lk in model.links if part_colors else ():
+        for i, vis in enumerate(lk.visuals):
+            if vis.part in part_colors:
+                g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{lk.name}_visual_{i}")
+                m.geom_matid[g] = -1
+                m.geom_rgba[g] = part_colors[vis.part]
+    mujoco.mj_forward(m, d)
+    lo = np.min(d.geom_xpos, axis=0) - m.geom_rbound.max()
+    hi = np.max(d.geom_xpos, axis=0) + m.geom_rbound.max()
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = (lo + hi) / 2
+    cam.distance = 0.8 * np.linalg.norm(hi - lo) * distance_scale
+    cam.azimuth, cam.elevation = azimuth, elevation
+    opt = mujoco.MjvOption()
+    opt.geomgroup[:] = 0
+    opt.geomgroup[2] = 1
+    with mujoco.Renderer(m, height, width) as r:
+        r.update_scene(d, camera=cam, scene_option=opt)
+        return r.render().copy()

@@ -23,6 +23,19 @@ class Item:
     rgba: tuple[float, float, float, float]
 
 
+# the look of every dashcad picture: headlight and a pale gradient sky
+HEADLIGHT = {"ambient": (0.4, 0.4, 0.4), "diffuse": (0.55, 0.55, 0.55), "specular": (0.08, 0.08, 0.08)}
+SKY = ((1.0, 1.0, 1.0), (0.82, 0.86, 0.92))
+
+
+def look_xml() -> str:
+    """The same look as MJCF elements, for pictures drawn from a model's own XML."""
+    h = " ".join(f'{k}="{" ".join(map(str, v))}"' for k, v in HEADLIGHT.items())
+    return (f'<visual><headlight {h}/><rgba haze="1 1 1 1"/></visual><asset><texture type="skybox" '
+            f'builtin="gradient" rgb1="{" ".join(map(str, SKY[0]))}" rgb2="{" ".join(map(str, SKY[1]))}" '
+            'width="64" height="384"/></asset>')
+
+
 def _mujoco():
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
@@ -43,14 +56,13 @@ def render_views(views: list[list[Item]], width: int = 640, height: int = 480, a
     spec = mujoco.MjSpec()
     spec.visual.global_.offwidth = max(width, 640)
     spec.visual.global_.offheight = max(height, 480)
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
-    spec.visual.headlight.diffuse = [0.55, 0.55, 0.55]
-    spec.visual.headlight.specular = [0.1, 0.1, 0.1]
+    for k, v in HEADLIGHT.items():
+        setattr(spec.visual.headlight, k, list(v))
     spec.visual.rgba.haze = [1, 1, 1, 1]
     sky = spec.add_texture()
     sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
     sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
-    sky.rgb1, sky.rgb2 = [1, 1, 1], [0.82, 0.86, 0.92]
+    sky.rgb1, sky.rgb2 = list(SKY[0]), list(SKY[1])
     sky.width, sky.height = 64, 384
     geoms, boxes = [], []
     for vi, items in enumerate(views):

@@ -36,7 +36,3 @@ def nmm_to_nm(x: float) -> float:
 
 def n_per_mm_to_n_per_m(x: float) -> float:
     return x * 1000.0
-
-
-def mpa_to_pa(x: float) -> float:
-    return x * 1e6

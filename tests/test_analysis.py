@@ -111,6 +111,11 @@ def test_metrics_follow_the_geometry(m7):
     assert m7["hand_length_mm"] == pytest.approx(expected, abs=1e-6)
     assert m7["hand_index"] == pytest.approx(100 * m7["palm_width_mm"] / m7["hand_length_mm"], abs=0.01)
     assert m7["phalanges_mm"] == {"proximal": 45.0, "middle": 18.0, "distal": 35.0}
+    # each part's mass lies between its infill-only and its solid mass (density x volume)
+    from conftest import hand_parts_of
+    for name, part in hand_parts_of("v7").items():
+        solid_g = p.materials[part.material].density_g_cm3 * part.solid.volume() / 1000
+        assert p.print.infill * solid_g < m7["parts"][name]["mass_g"] <= solid_g * 1.0001
     assert m7["printed_mass_g"] == pytest.approx(sum(q["mass_g"] * q["quantity"] for q in m7["parts"].values()), abs=1)
     assert m7["reference"]["hand_length_mm"] == 204
 

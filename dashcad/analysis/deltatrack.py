@@ -6,9 +6,6 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
@@ -30,19 +27,10 @@ def track(session, settle_s: float = 0.75) -> list[dict]:
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
 
-    from dashcad.export.mjcf import mjcf
-    from dashcad.export.simmeshes import visual_meshes, write_mesh_m
     from dashcad.layout.delta import delta_of
-    model = session.model()
+    from dashcad.posed import compile_visual
+    m = compile_visual(session.model(), look=False)  # no contacts in a delta: visuals suffice
     d = delta_of(session.design.params)
-    tmp = Path(tempfile.mkdtemp(prefix="dashcad-track-"))
-    try:
-        for name in visual_meshes(model):
-            write_mesh_m(tmp / "meshes" / "visual" / f"{name}.stl", *model.meshes[name])
-        (tmp / "delta.xml").write_text(mjcf(model, {}))
-        m = mujoco.MjModel.from_xml_path(str(tmp / "delta.xml"))
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     data = mujoco.MjData(m)
     base, plat = m.body("base").id, m.body("platform").id
     rows = []

@@ -9,12 +9,9 @@ be reused. The simulation model is compared link by link and joint by joint.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from dashcad.analysis.identity import compare
-from dashcad.analysis.printmodel import estimate
 from dashcad.errors import DashcadError
 
 UNITS = {"_mm": "mm", "_deg": "deg", "_g": "g", "_nm": "N m", "_mpa": "MPa", "_s": "s", "_kgm2": "kg m^2",
@@ -55,7 +52,7 @@ def _same_placements(pa, pb, tol=1e-6) -> bool:
 
 
 def part_verdicts(parts_a: dict, parts_b: dict, params_b) -> list[dict]:
-    from dashcad.export.printfiles import printed, settings_for
+    from dashcad.export.printfiles import part_estimate
     out = []
     for name in sorted(set(parts_a) | set(parts_b)):
         pa, pb = parts_a.get(name), parts_b.get(name)
@@ -70,9 +67,7 @@ def part_verdicts(parts_a: dict, parts_b: dict, params_b) -> list[dict]:
                 row.update(verdict="changed", added_mm3=round(c.added_mm3, 2), removed_mm3=round(c.removed_mm3, 2),
                            max_deviation_mm=round(c.max_deviation_mm, 3), bbox_change_mm=list(c.bbox_change_mm))
         if pb is not None:
-            pp = printed(pb)
-            est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], params_b.materials[pb.material],
-                           settings_for(pp, params_b.print))
+            _, est = part_estimate(pb, params_b)
             row.update(quantity=pb.quantity, material=pb.material, mass_g=round(est.mass_g, 2),
                        print_time_h=round(est.time_s / 3600, 2))
         out.append(row)
@@ -221,7 +216,3 @@ def diff_png(a, b, d: dict, path, size: int = 560) -> None:
     draw.text((x + 10, size + cap + 9), f"reprint {n} part{'s' if n != 1 else ''}: "
               + ", ".join(r["part"] for r in d["reprint"]), fill=(10, 10, 10))
     save_png(np.asarray(sheet), path)
-
-
-def fmt_angle(x: float) -> str:
-    return f"{math.degrees(x):.1f}"

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dashcad.analysis.printmodel import estimate, filament_length_m
+from dashcad.analysis.printmodel import filament_length_m
 from dashcad.kinematics.chain import fk_points, joint_ranges_rad
 
 VOXEL_MM = 3.0
@@ -45,13 +45,12 @@ def workspace(model, finger: str, grid: int = GRID) -> Workspace:
 
 
 def hand_metrics(design, session=None) -> dict:
-    from dashcad.assembly.hand import hand_model
-    from dashcad.export.printfiles import printed
+    from dashcad.export.printfiles import part_estimate
     from dashcad.pipelines.hand import HandSession
     p = design.params
     s = session or HandSession(design, None, None)
     parts = s.parts()
-    model = hand_model(p, design.name, s.layout(), parts, s.meshes())
+    model = s.model()
     fl = s.layout().finger
     x0, _, x1, _ = _palm_extent(parts["palm"].solid, p.palm.height_mm / 2)
     palm_width = x1 - x0
@@ -62,8 +61,7 @@ def hand_metrics(design, session=None) -> dict:
     per_part, filament = {}, {}
     total_mass = total_time = 0.0
     for name, part in sorted(parts.items()):
-        pp = printed(part)
-        est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], p.materials[part.material], p.print)
+        _, est = part_estimate(part, p)
         per_part[name] = {"quantity": part.quantity, "mass_g": round(est.mass_g, 2),
                           "print_time_h": round(est.time_s / 3600, 2), "material": part.material}
         f = filament.setdefault(part.material, {"mass_g": 0.0, "length_m": 0.0})

@@ -22,7 +22,6 @@ import math
 import numpy as np
 
 from dashcad import frames
-from dashcad.analysis.printmodel import estimate
 from dashcad.assembly import physics
 from dashcad.assembly.model import Actuator, Connect, Joint, Link, MeshRef, Model, Site
 from dashcad.kinematics.delta import leg_angles
@@ -36,7 +35,9 @@ from dashcad.units import mm_to_m
 ACTUATOR_BODY_MM = 60.0  # visual length of an actuator body below the carriage's zero
 
 
-def delta_meshes(p: DeltaParams) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def delta_meshes(p: DeltaParams, parts: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The model's meshes (mm): the flat print cut at the hinge centres, and the printed
+    mounts and fingertip as they are (taken from ``parts``, not built again)."""
     lay = leg_layout(p)
     h = lay.h
     m: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -51,38 +52,26 @@ def delta_meshes(p: DeltaParams) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     root = box(-tw, tw, -h / 2 - 1.0, -h / 2, 0.0, lay.depth)
     halves = [transform(union([root, dparts.leg_piece(lay, -h / 2, 0.0)]), dparts.T_top_leg(p, i)) for i in range(3)]
     m["platform"] = arrays(union([dparts.platform_solid(p, lay)] + halves))
-    m["fingertip"] = arrays(dparts.fingertip(p))
-    m["carriage_mount"] = arrays(dparts.carriage_mount(p))
-    m["base_plate"] = arrays(dparts.base_plate(p))
+    for key in ("fingertip", "carriage_mount", "base_plate"):
+        m[key] = arrays(parts[key].solid)
     bw, bt = p.actuator.body_mm
     m["actuator_body"] = arrays(box(-bw / 2, bw / 2, -bt / 2, bt / 2, -ACTUATOR_BODY_MM, 0.0))
     m["actuator_rod"] = arrays(cylinder_z(p.actuator.rod_diameter_mm, -p.actuator.usable_mm - 5.0, 0.0))
     return m
 
 
-def _fill(p: DeltaParams, solid, material: str, infill: float | None = None) -> float:
-    import dataclasses
-
-    from dashcad.parts.solid import arrays as arr
-    v, f = arr(solid)
-    tri = v[f]
-    area = float(np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum() / 2)
-    s = p.print if infill is None else dataclasses.replace(p.print, infill=infill)
-    return estimate(solid.volume(), area, float(np.ptp(v[:, 2])), p.materials[material], s).fill_factor
-
-
 def delta_model(p: DeltaParams, name: str, prefix: str = "", T_world_base: np.ndarray | None = None,
-                meshes: dict | None = None) -> Model:
-    meshes = meshes or delta_meshes(p)
+                meshes: dict | None = None, parts: dict | None = None) -> Model:
+    from dashcad.export.printfiles import part_estimate
+    parts = parts or dparts.delta_parts(p)
+    meshes = meshes or delta_meshes(p, parts)
     lay = leg_layout(p)
     d = delta_of(p)
     pos0 = home_position(p)
     h0 = home_heights(p)
     soft, rigid = p.material, p.mount_material
-    top_solid, _ = dparts.delta_top(p)
-    fill_top = _fill(p, top_solid, soft)
-    fill_mount = _fill(p, dparts.carriage_mount(p), rigid)
-    fill_tip = _fill(p, dparts.fingertip(p), p.fingertip.material, p.fingertip.infill)
+    fill_top, fill_mount, fill_tip = (part_estimate(parts[k], p)[1].fill_factor
+                                      for k in ("delta_top", "carriage_mount", "fingertip"))
     E = p.materials[soft].modulus_mpa
     k_n = physics.living_hinge_stiffness_nmm(E, lay.depth, lay.hinge_t, lay.h)
     k_s = physics.living_hinge_stiffness_nmm(E, lay.tail_w, lay.side_t, lay.h)
@@ -217,25 +206,23 @@ def merged(name: str, parts: list[Model]) -> Model:
     return out
 
 
-def gripper_model(p: DeltaParams, name: str, meshes: dict | None = None) -> Model:
+def gripper_model(p: DeltaParams, name: str, meshes: dict, parts: dict) -> Model:
     """Two deltas facing each other along their axes, ``gripper.spacing_mm`` apart."""
-    meshes = meshes or delta_meshes(p)
-    a = delta_model(p, name, "a_", np.eye(4), meshes)
+    a = delta_model(p, name, "a_", np.eye(4), meshes, parts)
     T_b = frames.from_rotation(frames.rot_x(180.0), (0.0, 0.0, p.gripper.spacing_mm))
-    b = delta_model(p, name, "b_", T_b, meshes)
+    b = delta_model(p, name, "b_", T_b, meshes, parts)
     out = merged(name, [a, b])
     out.T_world_root = a.T_world_root
     out.metadata = {"a": a.metadata, "b": b.metadata, "spacing_mm": p.gripper.spacing_mm}
     return out
 
 
-def cartesian_model(p: DeltaParams, name: str, meshes: dict | None = None) -> Model:
+def cartesian_model(p: DeltaParams, name: str, meshes: dict, parts: dict) -> Model:
     """Reduced model for fast learning: the platform moved directly by three position-
     controlled slides (x, y, z, base frame), limited to the workspace's widest disc and
     its height range. Same visuals and tip site as the full model."""
     from dashcad.kinematics.delta import widest_z, z_range
-    meshes = meshes or delta_meshes(p)
-    full = delta_model(p, name, meshes=meshes)
+    full = delta_model(p, name, meshes=meshes, parts=parts)
     d = delta_of(p)
     pos0 = home_position(p)
     z0, z1 = z_range(d)

@@ -17,7 +17,6 @@ import math
 import numpy as np
 
 from dashcad import frames
-from dashcad.analysis.printmodel import estimate
 from dashcad.assembly import physics
 from dashcad.assembly.model import Actuator, Joint, Link, MeshRef, Model, Site, Tendon
 from dashcad.assembly.tendons import JOINTS, ctrl_range, deg_ranges_to_rad, tendon_map
@@ -78,10 +77,6 @@ def joint_dynamics(p: HandParams, specs: dict[str, Joint], coefs: dict[int, dict
     return out
 
 
-def T_finger_link(lay: HandLayout, link: str) -> np.ndarray:
-    return frames.translation(*lay.finger.link_origin(link))
-
-
 def T_link_segment(lay: HandLayout, link: str) -> np.ndarray:
     """Segment frame (where the link mesh is built) in the link frame."""
     o = lay.finger.link_origin(link)
@@ -89,10 +84,8 @@ def T_link_segment(lay: HandLayout, link: str) -> np.ndarray:
 
 
 def _fill(part, params) -> float:
-    from dashcad.export.printfiles import printed
-    pp = printed(part)
-    mat = params.materials[part.material]
-    return estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], mat, params.print).fill_factor
+    from dashcad.export.printfiles import part_estimate
+    return part_estimate(part, params)[1].fill_factor
 
 
 # meshes decomposed with CoACD (link envelopes) and rigid blocks used as one hull each

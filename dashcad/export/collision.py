@@ -206,19 +206,20 @@ def start(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None 
     done: dict[str, Result] = {}
     todo: list[Job] = []
     for job in jobs:
+        coacd_wanted = method == "coacd" and coacd_cfg is not None
+        if coacd_wanted:
+            path = cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz"
+            if path.is_file():
+                try:
+                    done[job.name] = Result(job.name, _load(path), "coacd", 0.0, True)
+                    continue
+                except (OSError, ValueError, KeyError):
+                    pass  # a damaged cache entry is recomputed
         hv, hf = _hull(job.vertices)
         convex = _volume(hv, hf) <= _volume(job.vertices, job.faces) * 1.001
-        if method == "hull" or convex or coacd_cfg is None:
-            done[job.name] = Result(job.name, [(hv, hf)], "hull" if method == "hull" and not convex else "convex",
-                                    0.0, False)
+        if not coacd_wanted or convex:
+            done[job.name] = Result(job.name, [(hv, hf)], "convex" if convex else "hull", 0.0, False)
             continue
-        path = cache / f"{cache_key(job, settings, coacd_cfg.max_hulls)}.npz"
-        if path.is_file():
-            try:
-                done[job.name] = Result(job.name, _load(path), "coacd", 0.0, True)
-                continue
-            except (OSError, ValueError, KeyError):
-                pass  # a damaged cache entry is recomputed
         todo.append(job)
 
     def work(job: Job) -> Result:

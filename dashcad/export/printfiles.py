@@ -3,14 +3,16 @@ material holding every copy, plus the numbers the manifest records about each pa
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from dashcad import __version__, frames
-from dashcad.analysis.printmodel import estimate
+from dashcad.analysis.printmodel import PrintEstimate, estimate
 from dashcad.errors import GeometryError
 from dashcad.export.stl import write_stl
 from dashcad.export.threemf import PlateObject, write_3mf
@@ -33,7 +35,26 @@ class PrintedPart:
     infill: float | None = None
 
 
+_PRINTED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def printed(part) -> PrintedPart:
+    """The part oriented and placed on the bed (computed once per part object)."""
+    if part not in _PRINTED:
+        _PRINTED[part] = _printed(part)
+    return _PRINTED[part]
+
+
+def part_estimate(part, params) -> tuple[PrintedPart, PrintEstimate]:
+    """The printed part and its fill factor, mass and print time, with the design's print
+    settings (and the part's own infill when it has one). The one place these numbers
+    come from: manifest, preview, metrics, diff and the simulation masses all read it."""
+    pp = printed(part)
+    return pp, estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], params.materials[pp.material],
+                        settings_for(pp, params.print))
+
+
+def _printed(part) -> PrintedPart:
     v, f = arrays(part.solid)
     T = part.print_transform()
     w = frames.apply(T, v)
@@ -47,7 +68,6 @@ def printed(part) -> PrintedPart:
 
 def settings_for(pp: PrintedPart, settings):
     """The print settings of one part (its own infill, when it has one)."""
-    import dataclasses
     return settings if pp.infill is None else dataclasses.replace(settings, infill=pp.infill)
 
 
@@ -85,7 +105,7 @@ def write_print(parts: dict, params, design_name: str, out: Path) -> dict:
     entries, by_material = [], {}
     for name in sorted(parts):
         part = parts[name]
-        pp = printed(part)
+        pp, est = part_estimate(part, params)
         if not fits(pp.bbox_mm, printer.build_volume_mm):
             bx, by, bz = printer.build_volume_mm
             raise GeometryError(
@@ -93,8 +113,6 @@ def write_print(parts: dict, params, design_name: str, out: Path) -> dict:
                 f"does not fit the {printer.name} ({bx:.0f} x {by:.0f} x {bz:.0f} mm)\n"
                 "  fix:  choose a larger printer (print.printer) or shrink the part")
         data = write_stl(pdir / f"{name}.stl", pp.vertices, pp.faces, f"dashcad {__version__} {design_name} {name} mm")
-        mat = params.materials[pp.material]
-        est = estimate(pp.volume_mm3, pp.area_mm2, pp.bbox_mm[2], mat, settings_for(pp, params.print))
         entries.append({
             "name": name,
             "file": f"print/{name}.stl",

@@ -30,8 +30,8 @@ def write_delta_sim(session, out: Path, result) -> dict:
     progress("sim model", 0, 1)
     delta = session.model()
     meshes = session.meshes()
-    grip = gripper_model(p, f"{design.name}_gripper", meshes)
-    cart = cartesian_model(p, f"{design.name}_cartesian", meshes)
+    grip = gripper_model(p, f"{design.name}_gripper", meshes, session.parts())
+    cart = cartesian_model(p, f"{design.name}_cartesian", meshes, session.parts())
     progress("sim model", 1, 1)
     sim = out / "sim"
     sim.mkdir(parents=True, exist_ok=True)

@@ -75,16 +75,6 @@ class FingerLayout:
         """Finger length as Table 5.3 defines it: top of the MCP joint to the fingertip."""
         return self.z_end - self.z_mcp_top
 
-    def link_range(self, link: str) -> tuple[float, float]:
-        """z extent of a link in the finger frame."""
-        return {
-            "base": (0.0, self.z_side),
-            "knuckle": (self.z_side, self.z_fwd),
-            "proximal": (self.z_fwd, self.z_pip),
-            "middle": (self.z_pip, self.z_dip),
-            "distal": (self.z_dip, self.z_end),
-        }[link]
-
     def link_origin(self, link: str) -> np.ndarray:
         """Origin of a link's frame in the finger frame: its proximal joint axis point."""
         return np.array({

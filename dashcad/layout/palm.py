@@ -35,8 +35,6 @@ class PalmLayout:
     passages: tuple[Passage, ...]
     exits: tuple[tuple[str, str, float, float], ...]  # (finger, channel, x, z) on y = 0
     bolts: tuple[tuple[float, float], ...]  # (x, z) of the top-plate screws on y = 0
-    bolt_radius: float
-    thumb_levels: dict[str, float]
     problems: tuple[str, ...]  # routing that does not fit, in words
 
 
@@ -97,7 +95,6 @@ def palm_layout(p: HandParams) -> PalmLayout:
     transforms["th"] = Tt
     pitch = 2 * r_pass + 2 * nozzle
     clearance = 2 * r_pass + nozzle
-    levels: dict[str, float] = {}
     thumb_passages: list[Passage] = []
     for ch in fl.channels:
         q = frames.apply(Tt, [(ch.x, ch.y, 0.0)])[0]
@@ -113,7 +110,6 @@ def palm_layout(p: HandParams) -> PalmLayout:
             others = passages + thumb_passages
             if all(segment_distance(leg.a, leg.b, o.a, o.b) >= clearance for leg in legs for o in others):
                 thumb_passages += legs
-                levels[ch.name] = level
                 exits.append(("th", ch.name, float(q[0]), float(level)))
                 placed = True
                 break
@@ -132,4 +128,4 @@ def palm_layout(p: HandParams) -> PalmLayout:
                         f"palm's back and the lowest tendon passage (z = {low:.1f} mm)")
     w = pa.width_mm
     bolts = tuple((sx * xb, z_bolt) for xb in (w / 2 - 6.0, w / 6) for sx in (-1, 1))
-    return PalmLayout(fl, transforms, tuple(passages), tuple(exits), bolts, bolt_r, levels, tuple(problems))
+    return PalmLayout(fl, transforms, tuple(passages), tuple(exits), bolts, tuple(problems))

@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 
-from dashcad.layout.finger import finger_layout, rounded_rect_clearance
+from dashcad.layout.finger import FingerLayout, rounded_rect_clearance
 from dashcad.layout.geom2d import convex_polygons_overlap, rect_corners
-from dashcad.layout.palm import palm_layout, thumb_position
+from dashcad.layout.palm import PalmLayout, palm_layout, thumb_position
 from dashcad.layout.rigid import rigid_layout
 from dashcad.params.hand import FINGER_IDS, DesignSpace, FingertipShape, HandParams
 from dashcad.params.schema import Ctx
@@ -31,12 +31,13 @@ def check_hand(p: HandParams, ctx: Ctx) -> None:
     _keys(p, ctx)
     if len(ctx.problems) > n0:
         return  # the geometry rules need the keys
-    _creases(p, ctx)
+    lay = palm_layout(p)  # computed once; every rule reads it (and its finger layout)
+    _creases(p, lay.finger, ctx)
     _mcp(p, ctx)
-    _channels(p, ctx)
+    _channels(p, lay.finger, ctx)
     _fingertip(p, ctx)
-    _palm(p, ctx)
-    _rigid(p, ctx)
+    _palm(p, lay, ctx)
+    _rigid(p, lay, ctx)
     if p.sim.mcp_side_at >= p.sim.mcp_fwd_at:
         ctx.problem(("sim", "mcp_side_at"), p.sim.mcp_side_at, "the mcp_side axis must lie below the mcp_fwd axis",
                     f"use a value below sim.mcp_fwd_at ({p.sim.mcp_fwd_at})")
@@ -93,9 +94,8 @@ def check_design_space_raw(data: dict, ctx: Ctx) -> None:
                         f"Table 7.1 design space: between {lo} and {hi} deg", fix)
 
 
-def _creases(p: HandParams, ctx: Ctx) -> None:
+def _creases(p: HandParams, fl: FingerLayout, ctx: Ctx) -> None:
     f, nozzle = p.finger, p.print.nozzle_mm
-    fl = finger_layout(p)
     beside = {"pip_crease": (("proximal", f.proximal_length_mm), ("middle", f.middle_length_mm)),
               "dip_crease": (("middle", f.middle_length_mm), ("distal", f.distal_length_mm))}
     for key, phalanges in beside.items():
@@ -155,9 +155,8 @@ def _mcp(p: HandParams, ctx: Ctx) -> None:
                     f"use at most {limit:.2f} mm, or widen/thicken the finger")
 
 
-def _channels(p: HandParams, ctx: Ctx) -> None:
+def _channels(p: HandParams, fl: FingerLayout, ctx: Ctx) -> None:
     f, nozzle = p.finger, p.print.nozzle_mm
-    fl = finger_layout(p)
     r, rm = fl.channel_r, f.mcp.diameter_mm / 2
     keys = {"lateral_pos": "lateral_offset_mm", "lateral_neg": "lateral_offset_mm",
             "flexion": "flexion_offset_mm", "curl": "curl_offset_mm"}
@@ -240,7 +239,7 @@ def _fingertip(p: HandParams, ctx: Ctx) -> None:
                     "shorten the fingertip zone or lengthen the distal phalanx")
 
 
-def _palm(p: HandParams, ctx: Ctx) -> None:
+def _palm(p: HandParams, lay: PalmLayout, ctx: Ctx) -> None:
     pa, f, nozzle = p.palm, p.finger, p.print.nozzle_mm
     outer_t = f.thickness_mm / 2 + pa.socket_clearance_mm + pa.socket_wall_mm
     if pa.finger_plane_mm - outer_t < 0 or pa.finger_plane_mm + outer_t > pa.thickness_mm:
@@ -249,7 +248,6 @@ def _palm(p: HandParams, ctx: Ctx) -> None:
                     f"{pa.thickness_mm} mm thickness",
                     f"use a finger plane between {outer_t:.2f} and {pa.thickness_mm - outer_t:.2f} mm")
     half = f.width_mm / 2 + pa.socket_clearance_mm + pa.socket_wall_mm
-    lay = palm_layout(p)
     boss = {}
     for fid in FINGER_IDS:
         m = p.fingers[fid]
@@ -297,7 +295,7 @@ def _palm(p: HandParams, ctx: Ctx) -> None:
                     "thicken the palm, thin the tendon passages or change the thumb angle")
 
 
-def _rigid(p: HandParams, ctx: Ctx) -> None:
+def _rigid(p: HandParams, lay: PalmLayout, ctx: Ctx) -> None:
     rl = rigid_layout(p)
     bx, by, bz = p.printer.build_volume_mm
     x0, x1, z0, z1 = rl.footprint
@@ -308,7 +306,6 @@ def _rigid(p: HandParams, ctx: Ctx) -> None:
                     f"the motor housing ({size[1]:.0f} x {size[0]:.0f} x {rl.height:.0f} mm) must fit the "
                     f"printer's build volume ({bx:.0f} x {by:.0f} x {bz:.0f} mm)",
                     "choose a larger printer, or reduce thumb.angle_deg / rigid.housing sizes")
-    lay = palm_layout(p)
     h = p.rigid.housing
     ix0, ix1 = x0 + h.wall_mm, x1 - h.wall_mm
     iz0 = z0 + h.wall_mm + p.palm.thickness_mm / 2

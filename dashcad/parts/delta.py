@@ -206,3 +206,28 @@ def coupon(spec, beam_t: float, hinge_t: float) -> tuple[Manifold, tuple[ThinReg
              for sx in (-1, 1)]
     holes.append(cylinder_z(spec.hole_mm, -1.0, d + 1.0, 0.0, 2 * h + L + spec.tail_length_mm / 2))
     return check("coupon", difference(union(parts), holes)), tuple(thin)
+
+
+def delta_parts(p: DeltaParams) -> dict:
+    """Every printed part of a delta design (x the gripper's deltas), with materials,
+    quantities, print orientations and where each copy sits."""
+    from dashcad.layout.delta import home_position
+    from dashcad.parts.part import UPRIGHT, Part
+    flip = frames.from_rotation(frames.rot_x(180.0))
+    n = p.gripper.deltas
+    top, thin = delta_top(p)
+    home = frames.translation(*home_position(p))
+    place = tuple(home for _ in range(n))
+    tip_orient = UPRIGHT if p.fingertip.shape is TipShape.SPHERICAL else flip
+    return {
+        "delta_top": Part("delta_top", top, p.material, n, UPRIGHT, place, note=(
+            "printed flat: platform and legs in one piece; the legs fold down at their top side hinges"),
+            thin_regions=thin),
+        "carriage_mount": Part("carriage_mount", carriage_mount(p), p.mount_material, 3 * n, UPRIGHT,
+                               tuple(np.eye(4) for _ in range(3 * n))),
+        "base_plate": Part("base_plate", base_plate(p), p.mount_material, n, UPRIGHT,
+                           tuple(np.eye(4) for _ in range(n))),
+        "fingertip": Part("fingertip", fingertip(p), p.fingertip.material, n, tip_orient, place,
+                          infill=p.fingertip.infill,
+                          note="pad face down" if tip_orient is not UPRIGHT else "stem down"),
+    }

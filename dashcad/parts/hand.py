@@ -32,10 +32,6 @@ def hand_layout(p: HandParams) -> HandLayout:
     return HandLayout(finger_layout(p), palm_layout(p), rigid_layout(p))
 
 
-def T_palm_housing(p: HandParams, rl: RigidLayout) -> np.ndarray:
-    return rl.T_palm_housing
-
-
 def T_palm_arm_mount(p: HandParams, rl: RigidLayout) -> np.ndarray:
     return rl.T_palm_housing @ frames.translation(0.0, -rl.height, 0.0)
 
@@ -54,21 +50,19 @@ def T_housing_pulleys(p: HandParams, rl: RigidLayout) -> list[np.ndarray]:
 def hand_parts(p: HandParams, lay: HandLayout | None = None) -> dict[str, Part]:
     lay = lay or hand_layout(p)
     soft, hard = p.soft_material, p.rigid_material
-    T_h = T_palm_housing(p, lay.rigid)
+    T_h = lay.rigid.T_palm_housing
     parts = [
         Part("finger", finger_part.finger(lay.finger), soft, 4, UPRIGHT,
-             tuple(lay.palm.T_palm_finger[f] for f in ALL_FINGERS), ALL_FINGERS,
+             tuple(lay.palm.T_palm_finger[f] for f in ALL_FINGERS),
              "printed upright on its base: channels vertical, crease slots print as bridges"),
-        Part("palm", palm_part.palm(p, lay.palm), soft, 1, Y_UP, (np.eye(4),), ("palm",),
+        Part("palm", palm_part.palm(p, lay.palm), soft, 1, Y_UP, (np.eye(4),),
              "printed standing on its bottom face: finger sockets open upward, passages vertical"),
-        Part("top_plate", rigid.top_plate(p, lay.palm, lay.rigid), hard, 1, Y_UP, (np.eye(4),), ("top_plate",)),
-        Part("motor_housing", rigid.motor_housing(p, lay.rigid), hard, 1, Y_UP, (T_h,), ("motor_housing",),
+        Part("top_plate", rigid.top_plate(p, lay.palm, lay.rigid), hard, 1, Y_UP, (np.eye(4),)),
+        Part("motor_housing", rigid.motor_housing(p, lay.rigid), hard, 1, Y_UP, (T_h,),
              "printed as assembled: pockets open on the bed, chamber on top"),
-        Part("arm_mount", rigid.arm_mount(p, lay.rigid), hard, 1, Y_UP, (T_palm_arm_mount(p, lay.rigid),),
-             ("arm_mount",)),
+        Part("arm_mount", rigid.arm_mount(p, lay.rigid), hard, 1, Y_UP, (T_palm_arm_mount(p, lay.rigid),)),
         Part("pulley", rigid.pulley(p), hard, 12, UPRIGHT,
-             tuple(T_h @ T for T in T_housing_pulleys(p, lay.rigid)),
-             tuple(f"{s.finger}_m{s.tendon}" for s in lay.rigid.slots)),
+             tuple(T_h @ T for T in T_housing_pulleys(p, lay.rigid))),
     ]
     return {part.name: part for part in parts}
 

@@ -3,7 +3,7 @@ every copy sits on the assembly. Shared by every design family."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from manifold3d import Manifold
@@ -15,7 +15,7 @@ UPRIGHT = np.eye(4)  # already z up
 Y_UP = frames.from_rotation(frames.rot_x(90.0))  # part y -> print z
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # identity: printed numbers are cached per part
 class Part:
     name: str
     solid: Manifold  # part frame, mm
@@ -23,7 +23,6 @@ class Part:
     quantity: int
     R_print: np.ndarray  # orientation on the bed
     placements: tuple[np.ndarray, ...]  # T_palm_part of every copy
-    instance_names: tuple[str, ...] = field(default=())
     note: str = ""
     thin_regions: tuple = ()  # regions meant to be thinner than a nozzle (living hinges), part frame
     infill: float | None = None  # overrides print.infill for this part

@@ -2,38 +2,13 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from dashcad import frames
-from dashcad.parts.part import UPRIGHT, Part
 from dashcad.pipelines import Session
-
-FLIP = frames.from_rotation(frames.rot_x(180.0))
 
 
 class DeltaSession(Session):
     def build_parts(self) -> dict:
-        from dashcad.layout.delta import home_position
-        from dashcad.params.delta import TipShape
-        from dashcad.parts import delta as dparts
-        p = self.design.params
-        n = p.gripper.deltas
-        top, thin = dparts.delta_top(p)
-        home = frames.translation(*home_position(p))
-        place = tuple(home for _ in range(n))
-        tip_orient = UPRIGHT if p.fingertip.shape is TipShape.SPHERICAL else FLIP
-        return {
-            "delta_top": Part("delta_top", top, p.material, n, UPRIGHT, place, note=(
-                "printed flat: platform and legs in one piece; the legs fold down at their top side hinges"),
-                thin_regions=thin),
-            "carriage_mount": Part("carriage_mount", dparts.carriage_mount(p), p.mount_material, 3 * n, UPRIGHT,
-                                   tuple(np.eye(4) for _ in range(3 * n))),
-            "base_plate": Part("base_plate", dparts.base_plate(p), p.mount_material, n, UPRIGHT,
-                               tuple(np.eye(4) for _ in range(n))),
-            "fingertip": Part("fingertip", dparts.fingertip(p), p.fingertip.material, n, tip_orient, place,
-                              infill=p.fingertip.infill,
-                              note="pad face down" if tip_orient is FLIP else "stem down"),
-        }
+        from dashcad.parts.delta import delta_parts
+        return delta_parts(self.design.params)
 
     def print_warnings(self) -> list[str]:
         p = self.design.params
@@ -54,14 +29,14 @@ class DeltaSession(Session):
     def meshes(self):
         from dashcad.assembly.delta import delta_meshes
         if getattr(self, "_meshes", None) is None:
-            self._meshes = delta_meshes(self.design.params)
+            self._meshes = delta_meshes(self.design.params, self.parts())
         return self._meshes
 
     def model(self):
         from dashcad.assembly.delta import delta_model
         if getattr(self, "_model", None) is None:
             d = self.design
-            self._model = delta_model(d.params, d.name, meshes=self.meshes())
+            self._model = delta_model(d.params, d.name, meshes=self.meshes(), parts=self.parts())
         return self._model
 
     @property
