@@ -22,6 +22,7 @@ import dataclasses
 import json
 import os
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -38,7 +39,7 @@ from dashcad.params.resolve import shipped
 
 METHODS = ("construct", "coacd", "hull")
 STEPS = (("cold", "cold full build, empty cache"), ("warm", "warm rebuild, nothing changed"),
-         ("tip", "rebuild, fingertip thickness changed"))
+         ("tip", "rebuild, fingertip thickness changed"), ("watch", "same change, build --watch running"))
 
 
 def _run(cmd: list[str], env: dict) -> tuple[float, float, int]:
@@ -113,7 +114,43 @@ def one_run(design: str, work: Path, methods: tuple[str, ...], extra: tuple[str,
         data.setdefault("finger", {}).setdefault("fingertip", {})["thickness_mm"] = t - 0.5
         path.write_text(yaml.safe_dump(data, sort_keys=False))
         times[(method, "tip")] = _run(exe, env)
+        data["finger"]["fingertip"]["thickness_mm"] = t - 1.0
+        times[(method, "watch")] = _watched_change(exe, env, path, yaml.safe_dump(data, sort_keys=False))
     return times, quality
+
+
+def _watched_change(exe: list[str], env: dict, path: Path, new_text: str) -> tuple[float, float, int]:
+    """The same fingertip change under ``dashcad build --watch`` (one process that stays
+    running): seconds from writing the file to the rebuild's line, as (wall, rss, exit)."""
+    proc = subprocess.Popen([*exe, "--watch", "--interval", "0.05"], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        if not _line_with(proc, " in ", ("up to date", "built")):
+            return 0.0, 0.0, 1
+        time.sleep(0.2)  # the loop is idle, watching
+        t0 = time.perf_counter()
+        path.write_text(new_text)
+        ok = _line_with(proc, " in ", ("built",))
+        wall = time.perf_counter() - t0
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+    return wall, 0.0, 0 if ok else 1
+
+
+def _line_with(proc: subprocess.Popen, needle: str, starts: tuple[str, ...]) -> bool:
+    """Read the watcher's stderr until a line ``<design>: <start> ... in ...`` (True) or its end."""
+    for line in proc.stderr:
+        _, _, rest = line.partition(": ")
+        if needle in line and rest.startswith(starts):
+            return True
+        if line.startswith("error:"):
+            sys.stderr.write(line)
+    return False
 
 
 def time_builds(design: str, work: Path, runs: int, methods: tuple[str, ...] = METHODS,
@@ -137,6 +174,7 @@ def time_builds(design: str, work: Path, runs: int, methods: tuple[str, ...] = M
     result = {"design": design, "cpus": os.cpu_count(), "runs": runs, "build_options": list(extra),
               "load": [round(load0, 2), round(os.getloadavg()[0], 2)], "steps": steps,
               "tip_vs_cold_pct": {m: round(100 * secs[(m, "tip")] / secs[(m, "cold")], 1) for m in methods},
+              "watch_vs_cold_pct": {m: round(100 * secs[(m, "watch")] / secs[(m, "cold")], 1) for m in methods},
               "quality": [{"pipeline": m, "mesh": mesh, **c} for m in methods
                           for mesh, c in sorted(quality[m].items())]}
     if "coacd" in methods:
@@ -154,6 +192,8 @@ def print_report(result: dict) -> None:
     for step, label in STEPS:
         print(f"{label:<40}" + "".join(f"{secs[(m, step)]:>11.2f}" for m in methods))
     print(f"{'fingertip change / cold':<40}" + "".join(f"{result['tip_vs_cold_pct'][m]:>10.0f}%" for m in methods))
+    print(f"{'  the same under --watch / cold':<40}"
+          + "".join(f"{result['watch_vs_cold_pct'][m]:>10.0f}%" for m in methods))
     if "cold_vs_coacd" in result:
         print(f"{'cold / coacd cold':<40}" + "".join(f"{result['cold_vs_coacd'][m]:>10.2f}x" for m in methods))
     print(f"\n{'collision mesh':<26} {'pipeline':<10} {'got':<10} {'hulls':>5} {'excess %':>9} {'outward mm':>11} "

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import errno
 import hashlib
+import importlib
 import json
 import os
 import shutil
@@ -85,6 +86,17 @@ class BuildResult:
     timings: dict[str, float] = field(default_factory=dict)
     collision_stats: dict = field(default_factory=dict)
     notices: list[str] = field(default_factory=list)  # the cache and the output folder; not in the manifest
+
+
+def warm(design: Design, opts: BuildOptions) -> None:
+    """Compute in memory what a rebuild of ``design`` needs most (its solids and model) and
+    load the simulator its check uses, writing nothing: a process that stays running
+    (``build --watch``) then pays on the first change only for what the change touches."""
+    session = design.family.session(design, opts)
+    session.parts()
+    if "sim" in opts.targets_for(design):
+        session.model()
+        importlib.import_module("mujoco")
 
 
 def build_key(design: Design, opts: BuildOptions, target: str) -> str:

@@ -176,3 +176,23 @@ def test_build_preview_is_a_picture(tmp_path):
     assert r.exit_code == 0
     img = np.asarray(Image.open(tmp_path / "v5/preview.png").convert("RGB")).astype(int)
     assert img.shape[0] > 300 and img.shape[1] > 600 and img.std() > 20
+
+
+def test_the_workspace_grid_is_the_forward_kinematics_of_every_grid_point():
+    """fk_grid_points (level by level) gives fk_points of the full product grid, and the
+    packed voxel keys give the row-wise unique voxels."""
+    from dashcad.families.hand.metrics import voxel_keys, workspace
+    from dashcad.model.chain import fk_grid_points, fk_points, joint_ranges_rad
+    model = design("v7").family.session(design("v7")).model()
+    tip = next(s for s in model.sites if s.name == "th_tip")
+    axes = [np.linspace(lo, hi, n) for (lo, hi), n in zip(joint_ranges_rad(model, tip.link), (3, 4, 5, 6),
+                                                            strict=True)]
+    q = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
+    grid = fk_grid_points(model, tip.link, tip.pos_mm, axes)
+    assert grid.shape == (360, 3) and np.abs(grid - fk_points(model, tip.link, tip.pos_mm, q)).max() < 1e-9
+    pts = np.random.default_rng(0).normal(size=(4000, 3)) * 80
+    k = voxel_keys(pts, VOXEL_MM)
+    rows = np.unique(np.floor(pts / VOXEL_MM).astype(np.int64), axis=0)
+    assert len(k) == len(rows) and np.all(np.diff(k) > 0)
+    a, b = workspace(model, "th", 6), workspace(model, "if", 6)
+    assert a.shared(b) == len(a.voxels & b.voxels) and len(a.voxels) == len(a.keys)

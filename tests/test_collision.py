@@ -49,7 +49,25 @@ def test_convex_links_need_no_coacd(tmp_path):
     cfg = design("v7").params.sim.coacd
     r = col.decompose([_job("knuckle")], cfg, cache_dir=tmp_path)["finger_knuckle_envelope"]
     assert r.method == "convex" and len(r.hulls) == 1 and r.excess_pct == pytest.approx(0, abs=1e-3)
-    assert not list(tmp_path.rglob("*.npz"))
+    assert not list((tmp_path / "coacd").rglob("*.npz"))  # only its measured fit is kept (fit/)
+
+
+def test_measured_fits_are_cached_and_a_damaged_entry_is_healed(tmp_path):
+    """The deviation measurement is read back from the cache bit for bit; an entry that
+    fails its checksum is reported once, deleted and measured again."""
+    cfg = design("v7").params.sim.coacd
+    job = _job("knuckle")
+    first = col.decompose([job], cfg, method="hull", cache_dir=tmp_path)[job.name].fit
+    [entry] = (tmp_path / "fit").glob("*.npz")
+    again = col.start([job], cfg, method="hull", cache_dir=tmp_path)
+    assert again.results()[job.name].fit == first and again.warnings == []
+    data = bytearray(entry.read_bytes())
+    data[-5] ^= 0xFF
+    entry.write_bytes(bytes(data))
+    healed = col.start([job], cfg, method="hull", cache_dir=tmp_path)
+    assert healed.results()[job.name].fit == first
+    [w] = healed.warnings
+    assert "damaged fit" in w and "recomputed" in w
 
 
 def test_hull_budget_is_enforced_by_merging():

@@ -402,7 +402,7 @@ def test_a_fallback_is_never_cached_nor_up_to_date(tmp_path, monkeypatch):
     assert r.exit_code == 0 and "convex hull" in r.stderr
     sim = read_manifest(out / "v7")["targets"]["sim"]
     assert {v["method"] for v in sim["collision"].values()} >= {"fallback"}
-    assert not list(cache.rglob("*.npz"))  # a fallback is never cached
+    assert not list((cache / "coacd").rglob("*.npz"))  # a fallback is never cached
     r = CliRunner().invoke(cli, base)  # and never taken as up to date: CoACD is tried again
     assert r.exit_code == 0 and "up to date" not in r.output and "convex hull" in r.stderr
 

@@ -21,7 +21,7 @@ from dashcad.families.hand import poses
 
 FINGERS = ("th", "if", "mf", "rf")
 HANDS = ["v1", "v2", "v3", "v4", "v5", "v6", "v7"]
-PINCHING = {"v3": "if", "v4": "if", "v5": "mf", "v6": "mf", "v7": "mf"}
+PINCHING = {"v3": "if", "v4": "if", "v5": "if", "v6": "mf", "v7": "mf"}
 
 
 def _model(name: str):
@@ -114,3 +114,15 @@ def test_fist_puts_every_fingertip_on_the_palm_or_the_thumb(sim_root):
     worst = max(min(_gap_mm(m, d, f"{f}_distal", "palm"), _gap_mm(m, d, f"{f}_distal", "th_distal"))
                 for f in ("if", "mf", "rf"))
     assert worst <= 1.0, worst
+
+
+def test_pattern_search_finds_a_box_constrained_minimum():
+    """A convex quadratic whose minimum lies outside the box: the search stops on the box's
+    face at the closed-form constrained minimum."""
+    centre = np.array([0.3, -2.0, 0.7])
+    lo, hi = np.array([0.0, -1.0, 0.0]), np.array([1.0, 1.0, 1.0])
+
+    def cost(x):
+        return ((x - centre) ** 2 * np.array([1.0, 4.0, 9.0])).sum(axis=1)
+    x, f = poses.pattern_search(cost, np.array([0.9, 0.9, 0.1]), (hi - lo) / 8, lo, hi, tol=1e-9)
+    assert np.allclose(x, [0.3, -1.0, 0.7], atol=1e-6) and f == pytest.approx(4.0, abs=1e-9)

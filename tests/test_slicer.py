@@ -184,3 +184,14 @@ def test_names_from_parameter_files_are_escaped():
     cfg = ET.fromstring(z.read("Metadata/Slic3r_PE_model.config"))
     assert cfg.find("object/metadata[@key='k']").get("value") == odd
     assert z.read("Metadata/Slic3r_PE.config").decode().splitlines()[1:] == ["; printer_notes = x y"]
+
+
+def test_3mf_numbers_are_formatted_one_way_however_many_at_once():
+    """The batch formatter gives each value the single-value formatter's text (no '-0', no
+    trailing zeros), so a bed's bytes do not depend on how its meshes were formatted."""
+    from dashcad.export.threemf import num, nums
+    rng = np.random.default_rng(3)
+    values = np.concatenate([rng.normal(size=2000) * 10.0 ** rng.integers(-6, 4, 2000),
+                             [0.0, -0.0, -4e-6, 5e-6, -5e-6, 1.5, 2.0, 100.0, -100.0, 1e-7, 99999.999995]])
+    assert nums(values) == [num(v) for v in values]
+    assert nums(np.zeros(0)) == []

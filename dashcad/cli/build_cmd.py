@@ -6,9 +6,10 @@ from pathlib import Path
 
 import click
 
-from dashcad.build import BuildOptions
+from dashcad.build import BuildOptions, warm
 from dashcad.cli.progress import built, collision_option
 from dashcad.params.resolve import source_name
+from dashcad.watch import watch as watch_design
 
 
 @click.command("build")
@@ -26,18 +27,69 @@ from dashcad.params.resolve import source_name
 @click.option("-q", "--quiet", is_flag=True, help="No progress output.")
 @click.option("--wait/--no-wait", default=True, show_default=True,
               help="If another build of DESIGN is writing OUT/<design>, wait for it (else fail at once).")
+@click.option("--watch", is_flag=True,
+              help="Stay running: rebuild whenever the design file or a file it extends changes (Ctrl-C stops).")
+@click.option("--interval", type=click.FloatRange(0.05, 60.0), default=0.3, show_default=True,
+              help="With --watch: seconds between looks at the files.")
 @click.pass_obj
 def build_cmd(obj, design, out_dir, only, collision, jobs, cache_dir, force, no_preview, no_report, quiet,
-              wait) -> None:
+              wait, watch, interval) -> None:
     """Build print files (STL, 3MF) and the simulation model (URDF, MJCF) of DESIGN."""
+    if watch:
+        opts = _options(out_dir, only, collision, jobs, cache_dir, force, no_preview, no_report, wait)
+        return _watch(obj, design, opts, interval, quiet)
     d = obj["load"](design)
-    opts = BuildOptions(out_dir=Path(out_dir), only=only, collision=collision, jobs=jobs,
-                        cache_dir=Path(cache_dir) if cache_dir else None, force=force, preview=not no_preview,
-                        report=not no_report, lock_wait_s=3600.0 if wait else 0.0)
+    opts = _options(out_dir, only, collision, jobs, cache_dir, force, no_preview, no_report, wait)
     if not quiet:
         click.echo(f"building {d.name} ({d.family.name}, {source_name(d.path, d.root)}) -> {opts.out_dir / d.name}",
                    err=True)
     res = built(d, opts, quiet)
+    _summary(d, res)
+
+
+def _options(out_dir, only, collision, jobs, cache_dir, force, no_preview, no_report, wait) -> BuildOptions:
+    return BuildOptions(out_dir=Path(out_dir), only=only, collision=collision, jobs=jobs,
+                        cache_dir=Path(cache_dir) if cache_dir else None, force=force, preview=not no_preview,
+                        report=not no_report, lock_wait_s=3600.0 if wait else 0.0)
+
+
+def _watch(obj, design: str, opts: BuildOptions, interval: float, quiet: bool) -> None:
+    """The --watch loop: each event is a line (a rebuild's summary, or what is wrong)."""
+    first = obj["load"](design)  # a design that does not load at all is an error, as without --watch
+    click.echo(f"watching {first.name} ({len(first.resolved.chain)} files); Ctrl-C stops", err=True)
+    busy, passes = [False], [0]
+
+    def rebuild(d):
+        busy[0] = True
+        try:
+            res = built(d, opts, quiet)
+            if res.up_to_date and not passes[0]:  # nothing to build: hold its solids, so the first change is fast
+                warm(d, opts)
+            passes[0] += 1
+            return d, res
+        finally:
+            busy[0] = False
+
+    try:
+        for ev in watch_design(first.path, lambda: obj["load"](design), rebuild, lambda d: list(d.resolved.chain),
+                               interval):
+            what = ", ".join(p.name for p in ev.changed)
+            if ev.kind == "failed":
+                click.echo(f"error: {ev.error}\n  (still watching: fix {what} and save it)", err=True)
+                continue
+            d, res = ev.result
+            if not res.up_to_date:
+                _summary(d, res)
+            click.echo(f"{d.name}: {'up to date' if res.up_to_date else 'built'} in {ev.seconds:.2f} s "
+                       f"(changed: {what})", err=True)
+    except KeyboardInterrupt:
+        click.echo("stopped watching", err=True)
+        if busy[0]:
+            raise
+
+
+def _summary(d, res) -> None:
+    """What a finished build says: warnings, print totals, collision, sim, timings."""
     for w in res.notices:
         click.echo(f"warning: {w}", err=True)
     if res.up_to_date:

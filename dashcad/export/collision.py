@@ -28,6 +28,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -113,7 +114,7 @@ def cache_key(job: Job, settings: dict, max_hulls: int) -> str:
 
 def convex_hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The convex hull of points, as (vertices, faces)."""
-    m = Manifold.hull_points(np.asarray(vertices, dtype=float).tolist()).to_mesh64()
+    m = Manifold.hull_points(np.ascontiguousarray(vertices, dtype=float)).to_mesh64()
     return np.asarray(m.vert_properties[:, :3], dtype=np.float64), np.asarray(m.tri_verts, dtype=np.int64)
 
 
@@ -143,7 +144,7 @@ def merge_to_budget(hulls: list[tuple[np.ndarray, np.ndarray]], budget: int) -> 
 
 def excess_pct(hulls, vertices, faces) -> float:
     """Volume the hulls add over the envelope, in percent (union of hulls, exact CSG)."""
-    solids = [Manifold.hull_points(np.asarray(v, dtype=float).tolist()) for v, _ in hulls]
+    solids = [Manifold.hull_points(np.ascontiguousarray(v, dtype=float)) for v, _ in hulls]
     union = Manifold.batch_boolean(solids, OpType.Add)
     env = from_arrays(vertices, faces)
     base = env.volume()
@@ -187,6 +188,59 @@ def save_entry(path: Path, key: str, hulls) -> None:
 
 def load_entry(path: Path, key: str) -> list[tuple[np.ndarray, np.ndarray]]:
     return hulls_of(cachefile.load(path, KIND, FORMAT, key))
+
+
+FIT_FORMAT = 1  # bump when Fit's fields or the deviation measurement change
+FIT_KIND = "fit"
+
+
+class FitCache:
+    """Measured fits (:class:`Fit`) on disk, keyed by the envelope's canonical hash, the
+    hulls' points and the sampling: measuring is most of a construction build's collision
+    time, and an unchanged link needs it once. Damaged entries heal as CoACD's do; an
+    unwritable folder only costs time. ``root`` None: nothing is cached."""
+
+    def __init__(self, root: Path | None, warnings: list[str]):
+        self.dir = root / "fit" if root is not None else None
+        self.warnings = warnings
+
+    def key(self, job: Job, hull_points: list[np.ndarray], sampling: tuple[float, int]) -> str:
+        pts = {f"p{i}": np.asarray(v, dtype=np.float64) for i, v in enumerate(hull_points)}
+        blob = json.dumps({"mesh": canonical_hash(job.vertices, job.faces), "hulls": cachefile.digest(pts),
+                           "sampling": list(sampling), "format": FIT_FORMAT}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    def get(self, job: Job, hull_points: list[np.ndarray], sampling: tuple[float, int],
+            compute: Callable[[], Fit]) -> Fit:
+        if self.dir is None:
+            return compute()
+        key = self.key(job, hull_points, sampling)
+        path = self.dir / f"{key}.npz"
+        if path.is_file():
+            try:
+                return fit_of(cachefile.load(path, FIT_KIND, FIT_FORMAT, key))
+            except (OSError, cachefile.Damaged) as e:
+                self.warnings.append(cachefile.heal(path, str(e), f"fit ({job.name})"))
+        measured = compute()
+        with contextlib.suppress(OSError):  # an unwritable cache costs time only (CoACD's cache reports it)
+            cachefile.save(path, fit_arrays(measured), FIT_KIND, FIT_FORMAT, key)
+        return measured
+
+
+def fit_arrays(f: Fit) -> dict[str, np.ndarray]:
+    return {"values": np.array([f.excess_pct, f.outside_pct, f.missing_pct, f.outward_mm, f.inward_mm],
+                               dtype=np.float64), "samples": np.array(f.samples, dtype=np.int64)}
+
+
+def fit_of(arrays: dict[str, np.ndarray]) -> Fit:
+    """The fit stored in ``arrays``, or :class:`cachefile.Damaged`."""
+    try:
+        values, samples = np.asarray(arrays["values"], dtype=np.float64), int(arrays["samples"])
+    except (KeyError, TypeError, ValueError) as e:
+        raise cachefile.Damaged(f"its fit record is incomplete ({e})") from e
+    if values.shape != (5,) or np.isnan(values).any() or samples < 0 or (values[3:] < 0).any():
+        raise cachefile.Damaged("its fit record holds impossible values")
+    return Fit(*(float(x) for x in values), samples)
 
 
 def _load_worker_output(path: Path) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -262,11 +316,12 @@ class Pending:
     ``results()`` collects them, reporting progress as they finish."""
 
     def __init__(self, jobs, done, futures, pool, progress, warnings=None, stop=None, notes=None,
-                 sampling=(0.2, 1500)):
+                 sampling=(0.2, 1500), fits: FitCache | None = None):
         self._jobs, self._done, self._futures, self._pool, self._progress = jobs, done, futures, pool, progress
         self.warnings: list[str] = warnings if warnings is not None else []  # damaged or unwritable cache
         self._stop = stop or threading.Event()
         self._notes, self._sampling = notes or {}, sampling
+        self._fits = fits or FitCache(None, self.warnings)
         with _LIVE_LOCK:
             _PENDING.add(self)
 
@@ -297,7 +352,8 @@ class Pending:
         for job in self._jobs:
             r = results[job.name]
             if r.fit is None:
-                r.fit = measure(r.hulls, job, *self._sampling)
+                r.fit = self._fits.get(job, [v for v, _ in r.hulls], self._sampling,
+                                       lambda r=r, job=job: measure(r.hulls, job, *self._sampling))
             r.excess_pct = r.fit.excess_pct
             if job.name in self._notes:
                 r.note = "; ".join(n for n in (self._notes[job.name], r.note) if n)
@@ -348,7 +404,7 @@ class Combined:
 
 def measure(hulls, job: Job, spacing_mm: float = 0.2, max_samples: int = 1500) -> Fit:
     """The hulls against the job's envelope."""
-    solids = [Manifold.hull_points(np.asarray(v, dtype=float).tolist()) for v, _ in hulls]
+    solids = [Manifold.hull_points(np.ascontiguousarray(v, dtype=float)) for v, _ in hulls]
     return fit(solids, solid64(job.vertices, job.faces), spacing_mm, max_samples)
 
 
@@ -357,9 +413,11 @@ def sampling(covers_cfg) -> tuple[float, int]:
     return (covers_cfg.sample_spacing_mm, covers_cfg.max_samples) if covers_cfg is not None else (0.2, 1500)
 
 
-def construct(jobs: list[Job], covers_cfg) -> tuple[dict[str, Result], dict[str, str]]:
+def construct(jobs: list[Job], covers_cfg, fits: FitCache | None = None
+              ) -> tuple[dict[str, Result], dict[str, str]]:
     """The jobs whose cover the check accepts (pruned, merged to the budget), and for the
-    others that carry one, why it was rejected."""
+    others that carry one, why it was rejected (fits measured once, through ``fits``)."""
+    fits = fits or FitCache(None, [])
     accepted: dict[str, Result] = {}
     rejected: dict[str, str] = {}
     for job in jobs:
@@ -367,8 +425,10 @@ def construct(jobs: list[Job], covers_cfg) -> tuple[dict[str, Result], dict[str,
             continue
         t0 = time.perf_counter()
         cover = job.cover.pruned().within(covers_cfg.max_pieces)
-        checked = cover.checked(solid64(job.vertices, job.faces), covers_cfg.deviation_mm,
-                                covers_cfg.volume_pct, *sampling(covers_cfg))
+        measured = fits.get(job, [p.points for p in cover.pieces], sampling(covers_cfg),
+                            lambda job=job, cover=cover: cover.measured(solid64(job.vertices, job.faces),
+                                                                        *sampling(covers_cfg)))
+        checked = cover.judged(measured, covers_cfg.deviation_mm, covers_cfg.volume_pct)
         if not checked.ok:
             rejected[job.name] = f"construction cover rejected: {checked.reason}"
             continue
@@ -390,11 +450,12 @@ def start(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None 
     cache = (cache_dir or default_cache_dir()) / "coacd"
     done: dict[str, Result] = {}
     notes: dict[str, str] = {}
+    warnings: list[str] = []
+    fits = FitCache(cache_dir or default_cache_dir(), warnings)
     if method == "construct":
-        done, notes = construct(jobs, covers_cfg)
+        done, notes = construct(jobs, covers_cfg, fits)
         method = "coacd"  # CoACD (a hull without CoACD settings) for everything else
     todo: list[Job] = []
-    warnings: list[str] = []
     for job in jobs:
         if job.name in done:
             continue
@@ -441,7 +502,7 @@ def start(jobs: list[Job], coacd_cfg, method: str = "coacd", n_jobs: int | None 
     workers = max(1, min(n_jobs or os.cpu_count() or 1, len(todo) or 1))
     pool = ThreadPoolExecutor(workers)
     pending = Pending(jobs, done, [], pool, progress, warnings, stop, notes,
-                      sampling(covers_cfg))  # registered before any job starts
+                      sampling(covers_cfg), fits)  # registered before any job starts
     pending._futures.extend(pool.submit(work, job) for job in todo)
     return pending
 

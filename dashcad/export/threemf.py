@@ -22,9 +22,12 @@ sorted entries and no random identifiers make the same bed always give the same 
 
 from __future__ import annotations
 
+import hashlib
 import io
+import re
 import xml.etree.ElementTree as ET
 import zipfile
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
@@ -86,14 +89,44 @@ def _attrs(**kw) -> str:
     return "".join(f" {k}={quoteattr(str(v))}" for k, v in kw.items())
 
 
-def _mesh(out: io.StringIO, vertices: np.ndarray, faces: np.ndarray) -> None:
-    w = out.write
-    w("   <mesh>\n    <vertices>\n")
-    w("".join(f'     <vertex x="{num(x)}" y="{num(y)}" z="{num(z)}"/>\n'
-              for x, y, z in np.asarray(vertices, dtype=np.float64)))
-    w("    </vertices>\n    <triangles>\n")
-    w("".join(f'     <triangle v1="{a}" v2="{b}" v3="{c}"/>\n' for a, b, c in np.asarray(faces, dtype=np.int64)))
-    w("    </triangles>\n   </mesh>\n")
+_TRAILING = re.compile(r"(?:(\.\d*?[1-9])|\.)0*(?=\n)")  # 1.50000 -> 1.5, 2.00000 -> 2
+_NEG_ZERO = re.compile(r"^-0$", re.MULTILINE)
+
+
+def nums(values: np.ndarray) -> list[str]:
+    """:func:`num` of every value, formatted in one pass (the same strings)."""
+    flat = np.asarray(values, dtype=np.float64).ravel()
+    if not len(flat):
+        return []
+    text = ("%.5f\n" * len(flat)) % tuple(flat.tolist())
+    text = _NEG_ZERO.sub("0", _TRAILING.sub(r"\1", text))
+    return text.split("\n")[:-1]
+
+
+_MESH_TEXT: OrderedDict[bytes, str] = OrderedDict()  # the last meshes' XML, by content
+MESH_TEXTS_KEPT = 32
+
+
+def mesh_text(vertices: np.ndarray, faces: np.ndarray) -> str:
+    """A mesh's <mesh> element. The text of the last few meshes is kept by their bytes'
+    digest: a process that writes the beds again after a change (``build --watch``)
+    formats only the meshes that changed."""
+    v, f = np.ascontiguousarray(vertices, dtype=np.float64), np.ascontiguousarray(faces, dtype=np.int64)
+    key = hashlib.blake2b(v.tobytes() + b"|" + f.tobytes(), digest_size=20).digest() + bytes(str(v.shape), "ascii")
+    if key in _MESH_TEXT:
+        _MESH_TEXT.move_to_end(key)
+        return _MESH_TEXT[key]
+    s = nums(v)
+    text = ("   <mesh>\n    <vertices>\n"
+            + "".join(f'     <vertex x="{x}" y="{y}" z="{z}"/>\n' for x, y, z in zip(s[0::3], s[1::3], s[2::3],
+                                                                                       strict=True))
+            + "    </vertices>\n    <triangles>\n"
+            + ('     <triangle v1="%d" v2="%d" v3="%d"/>\n' * len(f)) % tuple(f.ravel().tolist())
+            + "    </triangles>\n   </mesh>\n")
+    _MESH_TEXT[key] = text
+    if len(_MESH_TEXT) > MESH_TEXTS_KEPT:
+        _MESH_TEXT.popitem(last=False)
+    return text
 
 
 def model_xml(bed: Bed) -> str:
@@ -111,7 +144,7 @@ def model_xml(bed: Bed) -> str:
       '  </basematerials>\n')
     for i, obj in enumerate(bed.objects):
         w(f'  <object{_attrs(id=i + 2, type="model", name=obj.name, pid=1, pindex=0)}>\n')
-        _mesh(out, obj.vertices, obj.faces)
+        w(mesh_text(obj.vertices, obj.faces))
         w('  </object>\n')
     w(' </resources>\n <build>\n')
     for i, obj in enumerate(bed.objects):

@@ -48,7 +48,7 @@ class Piece:
 
     @cached_property
     def hull(self) -> Manifold:
-        return Manifold.hull_points(np.asarray(self.points, dtype=float).tolist())
+        return Manifold.hull_points(np.ascontiguousarray(self.points, dtype=float))
 
     @cached_property
     def volume(self) -> float:
@@ -154,10 +154,18 @@ class Cover:
         """Measure the union against ``solid``: ok when neither surface lies more than
         ``deviation_mm`` outside the other and the volumes differ by at most
         ``volume_pct`` percent of the solid."""
+        return self.judged(self.measured(solid, spacing_mm, max_samples), deviation_mm, volume_pct)
+
+    def measured(self, solid: Manifold, spacing_mm: float = 0.2, max_samples: int = 1500) -> Fit:
+        """The union against ``solid`` (no pieces: nothing of the solid is covered)."""
         if not self.pieces:
-            empty = Fit(-100.0, 0.0, 100.0, 0.0, float("inf"), 0)
-            return Checked(self, empty, False, "it has no pieces")
-        measured = fit(self.solids(), solid, spacing_mm, max_samples)
+            return Fit(-100.0, 0.0, 100.0, 0.0, float("inf"), 0)
+        return fit(self.solids(), solid, spacing_mm, max_samples)
+
+    def judged(self, measured: Fit, deviation_mm: float, volume_pct: float) -> Checked:
+        """The verdict on a measured fit of this cover."""
+        if not self.pieces:
+            return Checked(self, measured, False, "it has no pieces")
         problems = measured.problems(deviation_mm, volume_pct)
         return Checked(self, measured, not problems, "; ".join(problems))
 

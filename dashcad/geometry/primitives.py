@@ -76,7 +76,7 @@ def ellipsoid_points(rx: float, ry: float, rz: float, centre, n: int = 48) -> np
 
 
 def hull(points: np.ndarray) -> Manifold:
-    return Manifold.hull_points(np.asarray(points, dtype=float).tolist())
+    return Manifold.hull_points(np.ascontiguousarray(points, dtype=float))
 
 
 def union(parts: list[Manifold]) -> Manifold:

@@ -38,11 +38,37 @@ def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarra
     p = np.zeros((n, 3))
     for i, lk in enumerate(chain):
         T = lk.T_parent_link
-        p = p + R @ T[:3, 3]
-        R = R @ T[:3, :3]
+        p = p + _times(R, T[:3, 3])
+        R = _times(R, T[:3, :3])
         if lk.joint is not None:
             R = R @ _rot(np.asarray(lk.joint.axis, dtype=float), q[:, i])
-    return p + R @ np.asarray(point_mm, dtype=float)
+    return p + _times(R, np.asarray(point_mm, dtype=float))
+
+
+def _times(R: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """R (n, 3, 3) times one matrix (3, 3) or vector (3,): a single 2-D product (numpy's
+    broadcast matmul of small stacked matrices is several times slower)."""
+    n = len(R)
+    return (R.reshape(-1, 3) @ M).reshape((n, 3, 3) if M.ndim == 2 else (n, 3))
+
+
+def fk_grid_points(model: Model, link: str, point_mm, axes_rad: list[np.ndarray]) -> np.ndarray:
+    """:func:`fk_points` over the product grid of per-joint samples ``axes_rad`` (one array
+    per joint of the chain, root to tip; rows in C order, the last joint fastest), built
+    level by level: the frames of the first k joints are shared by every sample below them,
+    so only the last level has one row per grid point."""
+    chain = chain_to(model, link)
+    R, p = np.eye(3)[None], np.zeros((1, 3))
+    axes = iter(axes_rad)
+    for lk in chain:
+        T = lk.T_parent_link
+        p = p + _times(R, T[:3, 3])
+        R = _times(R, T[:3, :3])
+        if lk.joint is not None:
+            r = _rot(np.asarray(lk.joint.axis, dtype=float), np.asarray(next(axes), dtype=float))
+            p = np.repeat(p, len(r), axis=0)
+            R = np.einsum("nij,gjk->ngik", R, r).reshape(-1, 3, 3)
+    return p + _times(R, np.asarray(point_mm, dtype=float))
 
 
 def joint_ranges_rad(model: Model, link: str) -> np.ndarray:

@@ -21,31 +21,55 @@ from dashcad.fabrication.printed import part_estimate
 from dashcad.fabrication.printmodel import filament_length_m
 from dashcad.families.hand.model import hand_statics
 from dashcad.families.hand.strength import finger_strength
-from dashcad.model.chain import fk_points, joint_ranges_rad
+from dashcad.model.chain import fk_grid_points, fk_points, joint_ranges_rad
 
 VOXEL_MM = 3.0
 GRID = 16  # samples per joint: 16^4 = 65536 per finger
 
 
-@dataclass(frozen=True)
+OFFSET = 1 << 20  # voxel indices are packed 21 bits per axis, offset to be non-negative
+MASK = (1 << 21) - 1
+
+
+@dataclass(frozen=True, eq=False)
 class Workspace:
-    voxels: frozenset
+    """The voxels a fingertip visits, as sorted packed keys (see :func:`voxel_keys`)."""
+
+    keys: np.ndarray
     samples: int
 
     @property
     def volume_cm3(self) -> float:
-        return len(self.voxels) * VOXEL_MM ** 3 / 1000.0
+        return len(self.keys) * VOXEL_MM ** 3 / 1000.0
+
+    @property
+    def voxels(self) -> frozenset:
+        """The visited voxels' indices, as tuples."""
+        k = self.keys
+        idx = np.column_stack([k >> 42, (k >> 21) & MASK, k & MASK]) - OFFSET
+        return frozenset(map(tuple, idx.tolist()))
+
+    def shared(self, other: Workspace) -> int:
+        """How many voxels both workspaces visit."""
+        return len(np.intersect1d(self.keys, other.keys, assume_unique=True))
 
 
 def workspace(model, finger: str, grid: int = GRID) -> Workspace:
     tip = next(s for s in model.sites if s.name == f"{finger}_tip")
     lim = joint_ranges_rad(model, tip.link)
     axes = [np.linspace(lo, hi, grid) for lo, hi in lim]
-    q = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
-    q = np.vstack([q, np.zeros((1, len(axes)))])  # and the zero pose itself
-    pts = fk_points(model, tip.link, tip.pos_mm, q)
-    vox = np.unique(np.floor(pts / VOXEL_MM).astype(np.int64), axis=0)
-    return Workspace(frozenset(map(tuple, vox)), len(q))
+    pts = np.vstack([fk_grid_points(model, tip.link, tip.pos_mm, axes),
+                     fk_points(model, tip.link, tip.pos_mm, np.zeros((1, len(axes))))])  # and the zero pose
+    return Workspace(voxel_keys(pts, VOXEL_MM), len(pts))
+
+
+def voxel_keys(pts_mm: np.ndarray, voxel_mm: float) -> np.ndarray:
+    """The distinct voxels of points (n, 3) as sorted int64 keys, 21 bits per axis: one
+    1-D sort instead of a row-wise unique."""
+    idx = np.floor(pts_mm / voxel_mm).astype(np.int64) + OFFSET
+    if len(idx) and (idx.min() < 0 or idx.max() > MASK):
+        raise ValueError("workspace points beyond the voxel index range")
+    return np.unique((idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2])
 
 
 def hand_length_mm(model) -> float:
@@ -99,7 +123,7 @@ def hand_metrics(design, session=None) -> dict:
         "filament": filament,
         "parts": per_part,
         "workspace_cm3": {f: round(w.volume_cm3, 1) for f, w in ws.items()},
-        "opposability_cm3": {f: round(len(ws["th"].voxels & ws[f].voxels) * VOXEL_MM ** 3 / 1000.0, 1)
+        "opposability_cm3": {f: round(ws["th"].shared(ws[f]) * VOXEL_MM ** 3 / 1000.0, 1)
                              for f in ("if", "mf", "rf")},
         "workspace_method": f"{GRID}^4 joint grid, {VOXEL_MM:g} mm voxels",
         "reference": {"palm_width_mm": ref.palm_width_mm, "hand_length_mm": ref.hand_length_mm,

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import manifold3d
 import numpy as np
 
 from dashcad.errors import DashcadError
@@ -146,8 +147,6 @@ def _pinch(model, th: FingerStatics, fs: FingerStatics, opposed: str) -> tuple[n
     distance (mm) there: the best of a grid over both, refined. The opposed finger keeps its side angle at
     zero (the thumb's side swing aims it; a curled finger's tip lies near its side axis,
     where turning it would only push it into its neighbour)."""
-    from scipy.optimize import minimize
-
     gt, gf = th.grid(9), fs.grid(9)
     gf = gf[gf[:, 0] == 0.0]
     pt, pf = tip_mm(model, "th", th.q(th.tensions(gt))), tip_mm(model, opposed, fs.q(fs.tensions(gf)))
@@ -157,18 +156,42 @@ def _pinch(model, th: FingerStatics, fs: FingerStatics, opposed: str) -> tuple[n
     hi = np.r_[th.x_bounds[1], fs.x_bounds[1][1:]]
 
     def split(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x = np.clip(x, lo, hi)
-        return x[:3], np.r_[0.0, x[3:]]
+        x = np.clip(np.atleast_2d(x), lo, hi)
+        return x[:, :3], np.column_stack([np.zeros(len(x)), x[:, 3:]])
 
-    def cost(x: np.ndarray) -> float:
+    def cost(x: np.ndarray) -> np.ndarray:
         a, b = split(x)
-        pa = tip_mm(model, "th", th.q(th.tensions(a)))[0]
-        pb = tip_mm(model, opposed, fs.q(fs.tensions(b)))[0]
-        return float(np.linalg.norm(pa - pb))
+        pa = tip_mm(model, "th", th.q(th.tensions(a)))
+        pb = tip_mm(model, opposed, fs.q(fs.tensions(b)))
+        return np.linalg.norm(pa - pb, axis=1)
 
-    r = minimize(cost, np.r_[gt[i], gf[j][1:]], method="Nelder-Mead",
-                 options={"xatol": 1e-7, "fatol": 1e-5, "maxiter": 4000})
-    return (*split(r.x), float(r.fun))
+    x, f = pattern_search(cost, np.r_[gt[i], gf[j][1:]], (hi - lo) / 16, lo, hi)
+    a, b = split(x)
+    return a[0], b[0], f
+
+
+def pattern_search(cost, x0: np.ndarray, step: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                   tol: float = 1e-5, max_iter: int = 400) -> tuple[np.ndarray, float]:
+    """Minimise a vectorised ``cost`` ((m, d) -> (m,)) inside the box [lo, hi] by compass
+    search on the full 3^d stencil: move to the stencil's best point while it improves,
+    halve the step when none does, stop when every step is below ``tol`` times the box.
+    Deterministic; one batched evaluation per iteration."""
+    d = len(x0)
+    stencil = np.stack(np.meshgrid(*[(-1.0, 0.0, 1.0)] * d, indexing="ij"), axis=-1).reshape(-1, d)
+    x = np.clip(np.asarray(x0, dtype=float), lo, hi)
+    best = float(cost(x[None])[0])
+    h = np.asarray(step, dtype=float)
+    for _ in range(max_iter):
+        if (h <= tol * (hi - lo)).all():
+            break
+        cand = np.clip(x + stencil * h, lo, hi)
+        c = cost(cand)
+        k = int(np.argmin(c))
+        if c[k] < best:
+            x, best = cand[k], float(c[k])
+        else:
+            h = h / 2
+    return x, best
 
 
 def _thumb_onto(model, statics: dict[str, FingerStatics], x: dict) -> np.ndarray:
@@ -201,13 +224,21 @@ def _overlap(a: list[tuple[np.ndarray, np.ndarray]], b: list[tuple[np.ndarray, n
     return False
 
 
+def hull_planes(pts: np.ndarray) -> np.ndarray:
+    """Face planes (m, 4) of the convex hull of points, rows (n, c) with unit outward n and
+    n . x + c <= 0 inside (one row per hull triangle)."""
+    mesh = manifold3d.Manifold.hull_points(np.asarray(pts, dtype=float)).to_mesh()
+    v, f = np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return np.column_stack([n, -np.einsum("ij,ij->i", n, v[f[:, 0]])])
+
+
 def _short_of_contact(model, statics: dict[str, FingerStatics], pieces: list[np.ndarray], coords: dict,
                       others: list[str]) -> np.ndarray:
     """The thumb's coordinates scaled back toward rest (bisection) until its distal link
     overlaps none of ``others``' distal links."""
-    from scipy.spatial import ConvexHull
-
-    planes = [ConvexHull(v).equations for v in pieces]  # n . x + c <= 0 inside, link frame
+    planes = [hull_planes(v) for v in pieces]  # n . x + c <= 0 inside, link frame
 
     def placed(f: str, x: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         R, o = _distal_pose(model, f, statics[f].q(statics[f].tensions(x))[0])

@@ -21,6 +21,6 @@ FINGERS = ("if", "mf", "rf")
 def opposability_proxy(design) -> float:
     """Thumb-finger shared workspace, cm^3 (higher is better). A STAND-IN score."""
     model = design.family.session(design).model()
-    thumb = workspace(model, "th", PROXY_GRID).voxels
-    shared = sum(len(thumb & workspace(model, f, PROXY_GRID).voxels) for f in FINGERS)
+    thumb = workspace(model, "th", PROXY_GRID)
+    shared = sum(thumb.shared(workspace(model, f, PROXY_GRID)) for f in FINGERS)
     return round(shared * VOXEL_MM ** 3 / 1000.0, 3)

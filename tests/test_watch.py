@@ -1,0 +1,123 @@
+"""build --watch: one process that rebuilds a design whenever its files change."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import PARAMS
+
+from dashcad.errors import DashcadError
+from dashcad.watch import changed_files, stamp, watch
+
+
+class Script:
+    """A fake clock for :func:`watch`: each sleep runs the next edit; the first sleep after
+    the last edit ends the loop."""
+
+    def __init__(self, edits):
+        self.edits, self.done = list(edits), False
+
+    def sleep(self, _s):
+        if self.edits:
+            self.edits.pop(0)()
+        else:
+            self.done = True
+
+
+def _run(tmp_path, edits, fail_when=None):
+    main, base = tmp_path / "d.yaml", tmp_path / "base.yaml"
+    main.write_text("a: 1\n")
+    base.write_text("b: 1\n")
+    built = []
+
+    def load():
+        text = main.read_text() + base.read_text()
+        if fail_when and fail_when in text:
+            raise DashcadError(f"bad value: {fail_when}\n  fix:  change it")
+        return text
+
+    script = Script(edits)
+    events = []
+    for ev in watch(main, load, lambda d: built.append(d) or len(built), lambda d: [base, main], 0.0,
+                    keep_going=lambda: not script.done, sleep=script.sleep):
+        events.append(ev)
+    return events, built, main, base
+
+
+def test_the_first_pass_builds_and_each_change_of_any_source_rebuilds(tmp_path):
+    def edit(name, text):
+        return lambda: (tmp_path / name).write_text(text)
+    events, built, main, base = _run(tmp_path, [edit("d.yaml", "a: 2\n"), lambda: None, edit("base.yaml", "b: 2\n")])
+    assert [e.kind for e in events] == ["built", "built", "built"]
+    assert built == ["a: 1\nb: 1\n", "a: 2\nb: 1\n", "a: 2\nb: 2\n"]
+    assert [tuple(p.name for p in e.changed) for e in events] == [("d.yaml",), ("d.yaml",), ("base.yaml",)]
+
+
+def test_rewriting_the_same_bytes_rebuilds_nothing(tmp_path):
+    def touch():
+        p = tmp_path / "d.yaml"
+        p.write_text(p.read_text())
+        os.utime(p, ns=(time.time_ns() + 10**9, time.time_ns() + 10**9))
+    events, built, *_ = _run(tmp_path, [touch, touch])
+    assert [e.kind for e in events] == ["built"] and len(built) == 1
+
+
+def test_a_bad_edit_is_reported_and_watched_until_fixed(tmp_path):
+    def edit(text):
+        return lambda: (tmp_path / "d.yaml").write_text(text)
+    events, built, *_ = _run(tmp_path, [edit("a: oops\n"), edit("a: 3\n")], fail_when="oops")
+    assert [e.kind for e in events] == ["built", "failed", "built"]
+    assert "bad value: oops" in events[1].error and "fix:" in events[1].error
+    assert built[-1] == "a: 3\nb: 1\n"
+
+
+def test_a_deleted_source_counts_as_a_change(tmp_path):
+    p = tmp_path / "x.yaml"
+    p.write_text("x")
+    stamps = {p: stamp(p)}
+    p.unlink()
+    new, changed = changed_files(stamps)
+    assert changed == (p,) and new[p] is None
+
+
+@pytest.mark.slow
+def test_build_watch_rebuilds_a_design_when_its_file_changes_and_stops_on_ctrl_c(tmp_path):
+    params = tmp_path / "params"
+    params.mkdir()
+    (params / "w.yaml").write_text((PARAMS / "parallelogram-coupons.yaml").read_text())
+    env = dict(os.environ, DASHCAD_CACHE=str(tmp_path / "cache"))
+    proc = subprocess.Popen([sys.executable, "-m", "dashcad", "--params", str(params), "build", "w", "--out",
+                             str(tmp_path / "out"), "--watch", "--interval", "0.05", "-q", "--no-preview"],
+                            env=env, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, cwd=tmp_path)
+    lines = []
+    try:
+        lines.append(_until(proc, " in "))
+        before = (tmp_path / "out" / "w" / "manifest.json").read_bytes()
+        text = (params / "w.yaml").read_text()
+        (params / "w.yaml").write_text(text + "\n# a comment changes nothing built\n")
+        lines.append(_until(proc, " in "))
+        assert (tmp_path / "out" / "w" / "manifest.json").read_bytes() == before
+    finally:
+        proc.send_signal(signal.SIGINT)
+        rest = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 0 and "stopped watching" in rest and "Traceback" not in rest
+    assert lines[0].startswith("w: built in ") and lines[1].startswith("w: up to date in ")
+
+
+def _until(proc, needle: str) -> str:
+    for line in proc.stderr:
+        if needle in line and line.startswith("w: "):
+            return line
+    raise AssertionError("the watcher stopped")
+
+
+def test_sources_of_a_design_are_its_extends_chain(tmp_path):
+    from dashcad.families import load_design
+    d = load_design("v7", PARAMS)
+    assert Path(d.resolved.chain[-1]) == d.path and len(d.resolved.chain) >= 2
