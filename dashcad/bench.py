@@ -129,7 +129,9 @@ def _watched_change(exe: list[str], env: dict, path: Path, new_text: str) -> tup
             return 0.0, 0.0, 1
         time.sleep(0.2)  # the loop is idle, watching
         t0 = time.perf_counter()
-        path.write_text(new_text)
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(new_text)
+        os.replace(tmp, path)  # one change, as an editor's save
         ok = _line_with(proc, " in ", ("built",))
         wall = time.perf_counter() - t0
     finally:

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import errno
 import hashlib
-import importlib
 import json
 import os
 import shutil
@@ -32,6 +31,7 @@ from dashcad.export.preview import write_preview
 from dashcad.export.printfiles import write_print
 from dashcad.export.simfiles import write_sim
 from dashcad.faults import checkpoint
+from dashcad.mujoco_env import load_mujoco
 from dashcad.outdir import design_lock, recover, swap_in, temp_folder
 from dashcad.params import Design
 from dashcad.params.resolve import source_name
@@ -96,7 +96,7 @@ def warm(design: Design, opts: BuildOptions) -> None:
     session.parts()
     if "sim" in opts.targets_for(design):
         session.model()
-        importlib.import_module("mujoco")
+        load_mujoco()
 
 
 def build_key(design: Design, opts: BuildOptions, target: str) -> str:

@@ -23,6 +23,7 @@ from dashcad.export.mjcf import mjcf_tree
 from dashcad.export.simmeshes import visual_meshes, write_mesh_m
 from dashcad.export.xmlfmt import to_string
 from dashcad.model.model import Model
+from dashcad.mujoco_env import load_mujoco
 from dashcad.paths import check_new_file
 from dashcad.units import deg_to_rad, mm_to_m
 
@@ -66,9 +67,7 @@ def add_look(root: ET.Element) -> None:
 
 
 def _mujoco():
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    import mujoco
-    return mujoco
+    return load_mujoco()
 
 
 def eye_direction(azimuth: float, elevation: float) -> np.ndarray:

@@ -6,7 +6,8 @@ its memoised solids (:mod:`dashcad.geometry.memo`), the report's measured values
 collision caches warm, so a rebuild costs what the change touches.
 
 Files are compared by modification time, size and content hash (an editor that rewrites a
-file with the same bytes triggers nothing). The watched set is the design's extends chain
+file with the same bytes triggers nothing); a change is built once the files have stood
+still for one interval (an editor writing in bursts triggers one build). The watched set is the design's extends chain
 (design file last) as of its last successful load; a file that cannot be read or parsed is
 reported and watched until it is fixed. Nothing here prints: :func:`watch` yields events
 and the caller shows them.
@@ -86,3 +87,9 @@ def watch(design_file: Path, load: Callable[[], object], build: Callable[[object
             continue
         sleep(interval_s)
         stamps, pending = changed_files(stamps)
+        while pending and keep_going():  # settle: an editor may still be writing
+            sleep(interval_s)
+            stamps, more = changed_files(stamps)
+            if not more:
+                break
+            pending = tuple(dict.fromkeys(pending + more))

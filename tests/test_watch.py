@@ -21,7 +21,7 @@ class Script:
     the last edit ends the loop."""
 
     def __init__(self, edits):
-        self.edits, self.done = list(edits), False
+        self.edits, self.done = [e for edit in edits for e in (edit, lambda: None)], False  # each then settles
 
     def sleep(self, _s):
         if self.edits:
@@ -53,10 +53,21 @@ def _run(tmp_path, edits, fail_when=None):
 def test_the_first_pass_builds_and_each_change_of_any_source_rebuilds(tmp_path):
     def edit(name, text):
         return lambda: (tmp_path / name).write_text(text)
-    events, built, main, base = _run(tmp_path, [edit("d.yaml", "a: 2\n"), lambda: None, edit("base.yaml", "b: 2\n")])
+    events, built, main, base = _run(tmp_path, [edit("d.yaml", "a: 2\n"), edit("base.yaml", "b: 2\n")])
     assert [e.kind for e in events] == ["built", "built", "built"]
     assert built == ["a: 1\nb: 1\n", "a: 2\nb: 1\n", "a: 2\nb: 2\n"]
     assert [tuple(p.name for p in e.changed) for e in events] == [("d.yaml",), ("d.yaml",), ("base.yaml",)]
+
+
+def test_a_burst_of_writes_is_built_once(tmp_path):
+    p = tmp_path / "d.yaml"
+    script = Script([])
+    script.edits = [lambda: p.write_text("a: "), lambda: p.write_text("a: 5\n"), lambda: None]
+    built = []
+    p.write_text("a: 1\n")
+    events = list(watch(p, p.read_text, built.append, lambda d: [p], 0.0, keep_going=lambda: not script.done,
+                        sleep=script.sleep))
+    assert built == ["a: 1\n", "a: 5\n"] and len(events) == 2
 
 
 def test_rewriting_the_same_bytes_rebuilds_nothing(tmp_path):
@@ -88,26 +99,39 @@ def test_a_deleted_source_counts_as_a_change(tmp_path):
 
 @pytest.mark.slow
 def test_build_watch_rebuilds_a_design_when_its_file_changes_and_stops_on_ctrl_c(tmp_path):
+    """A design with a simulation model and a preview, up to date when the watch starts (so
+    the watcher warms up first): a comment changes nothing, a parameter rebuilds it with its
+    preview, Ctrl-C ends it cleanly."""
     params = tmp_path / "params"
     params.mkdir()
-    (params / "w.yaml").write_text((PARAMS / "parallelogram-coupons.yaml").read_text())
+    (params / "w.yaml").write_text((PARAMS / "delta-pp.yaml").read_text())
     env = dict(os.environ, DASHCAD_CACHE=str(tmp_path / "cache"))
-    proc = subprocess.Popen([sys.executable, "-m", "dashcad", "--params", str(params), "build", "w", "--out",
-                             str(tmp_path / "out"), "--watch", "--interval", "0.05", "-q", "--no-preview"],
-                            env=env, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, cwd=tmp_path)
+    base = [sys.executable, "-m", "dashcad", "--params", str(params), "build", "w", "--out", str(tmp_path / "out"),
+            "-q"]
+    subprocess.run(base, env=env, check=True, capture_output=True, cwd=tmp_path)
+    proc = subprocess.Popen([*base, "--watch", "--interval", "0.05"], env=env, stderr=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL, text=True, cwd=tmp_path)
     lines = []
     try:
         lines.append(_until(proc, " in "))
-        before = (tmp_path / "out" / "w" / "manifest.json").read_bytes()
+        preview = (tmp_path / "out" / "w" / "preview.png").read_bytes()
         text = (params / "w.yaml").read_text()
-        (params / "w.yaml").write_text(text + "\n# a comment changes nothing built\n")
+        _save(params / "w.yaml", text + "\n# a comment changes nothing built\n")
         lines.append(_until(proc, " in "))
-        assert (tmp_path / "out" / "w" / "manifest.json").read_bytes() == before
+        _save(params / "w.yaml", text.replace("beam_spacing_mm: 6 ", "beam_spacing_mm: 7 "))
+        lines.append(_until(proc, " in "))
+        assert (tmp_path / "out" / "w" / "preview.png").read_bytes() != preview
     finally:
         proc.send_signal(signal.SIGINT)
         rest = proc.communicate(timeout=60)[1]
     assert proc.returncode == 0 and "stopped watching" in rest and "Traceback" not in rest
-    assert lines[0].startswith("w: built in ") and lines[1].startswith("w: up to date in ")
+    assert [line.split(" in ")[0] for line in lines] == ["w: up to date", "w: up to date", "w: built"]
+
+
+def _save(path: Path, text: str) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 def _until(proc, needle: str) -> str:

@@ -5,7 +5,6 @@ jointpos/tendonpos sensors, a ``home`` keyframe; and a scene.xml that includes i
 
 from __future__ import annotations
 
-import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from dashcad.export.simmeshes import collision_geoms, visual_meshes
 from dashcad.export.spec import SimOutput
 from dashcad.export.xmlfmt import num, to_string, vec
 from dashcad.model.model import CommandMap, Joint, JointTarget, Link, Model, MotorCommand
+from dashcad.mujoco_env import load_mujoco
 from dashcad.units import deg_to_rad, g_mm2_to_kg_m2, g_to_kg, mm_to_m, n_per_mm_to_n_per_m, nmm_to_nm
 
 
@@ -264,7 +264,7 @@ def read_command_map(m, prefix: str = "command_map") -> CommandMap | None:
     targets = [JointTarget(n.removeprefix("teleop:"), *(float(v) for v in m.numeric(n).data[:2]),
                            tuple(float(v) for v in m.numeric(n).data[2:4])) for n in names
                if n.startswith("teleop:")]
-    import mujoco
+    mujoco = load_mujoco()
     t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TEXT, prefix)
     text = m.text_data[m.text_adr[t]:m.text_adr[t] + m.text_size[t] - 1].decode() if t >= 0 else ""
     return CommandMap(text.split(". command_map:")[0], tuple(motors), tuple(targets), tpr, (lo, hi))
@@ -306,8 +306,7 @@ def scene(model_file: str, name: str, T_world_root: np.ndarray, extent_m: float)
 
 def check_scene(path: Path, steps: int = 200) -> None:
     """Compile the scene and step it at the home keyframe: no MuJoCo warnings, no NaN."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    import mujoco
+    mujoco = load_mujoco()
     try:
         m = compile_for_check(path)
     except ValueError as e:

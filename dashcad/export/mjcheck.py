@@ -21,6 +21,8 @@ import tempfile
 from collections import OrderedDict
 from pathlib import Path
 
+from dashcad.mujoco_env import load_mujoco
+
 TEXTURE_PX = 8
 KEEP = 2000  # distinct meshes kept per process (oldest dropped first)
 
@@ -58,7 +60,7 @@ def stored(path: Path) -> str:
 
 def compile_for_check(path: Path):
     """The MjModel of an MJCF file, compiled as a check needs it (see the module doc)."""
-    import mujoco
+    mujoco = load_mujoco()
     if not hasattr(mujoco, "MjSpec"):  # MuJoCo before 3.2
         return mujoco.MjModel.from_xml_path(str(path))
     spec = mujoco.MjSpec.from_file(str(path))

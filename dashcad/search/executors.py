@@ -20,6 +20,7 @@ from typing import Any
 
 from dashcad import __version__
 from dashcad.errors import DashcadError
+from dashcad.mujoco_env import load_mujoco
 
 EXECUTORS = ("local", "dask")
 
@@ -30,9 +31,8 @@ class WorkerDied(RuntimeError):
 
 def warm() -> None:
     """Import what every build needs, once per worker process."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    load_mujoco()
     import manifold3d  # noqa: F401
-    import mujoco  # noqa: F401
     import trimesh  # noqa: F401
     import yourdfpy  # noqa: F401
 

@@ -5,12 +5,12 @@ and tilt measured (the check behind ``dashcad delta track``)."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
 from dashcad.families.delta.calibration.robot import robot_of
 from dashcad.families.delta.kinematics import widest_z
+from dashcad.mujoco_env import load_mujoco
 from dashcad.render import compile_visual
 
 
@@ -26,8 +26,7 @@ def grid(d, rings: int = 2, per_ring: int = 6) -> list[np.ndarray]:
 
 
 def track(session, settle_s: float = 0.75) -> list[dict]:
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    import mujoco
+    mujoco = load_mujoco()
 
     m = compile_visual(session.model(), look=False)  # no contacts in a delta: visuals suffice
     robot = robot_of(session.design, learned=False)  # the MJCF is the rigid, calibrated geometry

@@ -28,6 +28,7 @@ import numpy as np
 
 from dashcad.errors import ExportError
 from dashcad.model.model import Model
+from dashcad.mujoco_env import load_mujoco
 
 
 @dataclass(frozen=True)
@@ -63,7 +64,7 @@ def _affine(joints: tuple[str, ...], motors: list[tuple[str, dict[str, float], f
 def control_map(mjcf: str, model: Model | None = None) -> ControlMap:
     """The design's joint -> motor map, from its compiled MJCF (or, without a command map
     in it, from ``model``'s tendons)."""
-    import mujoco
+    mujoco = load_mujoco()
 
     from dashcad.export.mjcf import SIM_COMMAND_MAP, read_command_map
     try:

@@ -45,6 +45,7 @@ from dashcad.families.hand.evaluate.runner import (
 from dashcad.families.hand.evaluate.scene import SceneOptions
 from dashcad.families.hand.evaluate.score import instance_score
 from dashcad.family import EvalOptions, Progress
+from dashcad.mujoco_env import load_mujoco
 
 BENCH_VERSION = 1  # bump when what an episode simulates or how it is judged changes
 DEFAULT_BACKEND = "rollout"  # measured faster on 2 cores (README "Evaluate: speed")
@@ -174,7 +175,7 @@ def evaluate_design(design, opts: EvalOptions, progress: Progress, scene: SceneO
     mjcf, sim_hash = sim_model(design, opts, progress)
     cmap = control_map(mjcf, design.family.session(design).model())
     ctx = Context(mjcf, bench, scene, cmap)
-    import mujoco
+    mujoco = load_mujoco()
     versions = [BENCH_VERSION, __version__, mujoco.__version__]
     key = hashlib.sha256(json.dumps(versions + [sim_hash, ctx.episode_key]).encode())
     store = Store(default_cache_root(opts) / "evaluate" / key.hexdigest()[:24])

@@ -14,7 +14,6 @@ the object, and the hand MJCF's self-contacts cost more than the rest of the sce
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import numpy as np
 from dashcad.errors import ExportError
 from dashcad.families.hand.evaluate.config import Benchmark
 from dashcad.families.hand.evaluate.objects import ObjectInstance, object_instance
+from dashcad.mujoco_env import load_mujoco
 from dashcad.units import g_mm2_to_kg_m2, g_to_kg, mm_to_m
 
 TIP_SITES = ("th_tip", "if_tip", "mf_tip", "rf_tip")
@@ -36,10 +36,7 @@ WELD_SOLREF = (0.01, 1.0)  # ASSUMPTION: an arm holding its pose within ~1 mm un
 OBJECT_CONDIM = 4  # sliding and torsional friction (a pinched object resists spinning)
 
 
-def load_mujoco():
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    import mujoco
-    return mujoco
+__all__ = ["load_mujoco"]  # re-exported: the benchmark's modules import it from here
 
 
 @dataclass(frozen=True)
