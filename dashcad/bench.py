@@ -21,6 +21,7 @@ import argparse
 import dataclasses
 import json
 import os
+import select
 import shutil
 import signal
 import statistics
@@ -62,7 +63,7 @@ def naive_pipeline(design: str, params_dir: Path, settings: dict) -> tuple[float
     model = d.family.session(d).model()
     t0 = time.perf_counter()
     hulls = 0
-    for lk in model.links:
+    for lk in (lk for lk in model.links if lk.visuals):  # the rotors have no geometry
         v, f = model.meshes[lk.visuals[0].mesh]
         parts = coacd.run_coacd(coacd.Mesh(np.asarray(v, dtype=float), np.asarray(f, dtype=np.int32)), **settings)
         hulls += len(parts)
@@ -144,14 +145,22 @@ def _watched_change(exe: list[str], env: dict, path: Path, new_text: str) -> tup
     return wall, 0.0, 0 if ok else 1
 
 
-def _line_with(proc: subprocess.Popen, needle: str, starts: tuple[str, ...]) -> bool:
-    """Read the watcher's stderr until a line ``<design>: <start> ... in ...`` (True) or its end."""
-    for line in proc.stderr:
+def _line_with(proc: subprocess.Popen, needle: str, starts: tuple[str, ...], timeout_s: float = 300.0) -> bool:
+    """Read the watcher's stderr until a line ``<design>: <start> ... in ...`` (True), an
+    error (shown; False), its end or ``timeout_s`` (False)."""
+    deadline = time.monotonic() + timeout_s
+    while (left := deadline - time.monotonic()) > 0:
+        if not select.select([proc.stderr], [], [], left)[0]:
+            break
+        line = proc.stderr.readline()
+        if not line:
+            break
         _, _, rest = line.partition(": ")
         if needle in line and rest.startswith(starts):
             return True
         if line.startswith("error:"):
             sys.stderr.write(line)
+            return False
     return False
 
 

@@ -371,8 +371,12 @@ def visible_counts(points: np.ndarray, labels: np.ndarray, azimuth: float, eleva
     px = np.clip(((rel[:, 0] / t + 1) / 2 * size).astype(int), 0, size - 1)
     py = np.clip(((rel[:, 1] / t + 1) / 2 * size).astype(int), 0, size - 1)
     cell = py * size + px
-    order = np.lexsort((depth, cell))
-    first = order[np.r_[True, cell[order][1:] != cell[order][:-1]]]
+    best = np.full(size * size, np.inf)  # the nearest depth in each cell
+    np.minimum.at(best, cell, depth)
+    cand = np.flatnonzero(depth == best[cell])
+    win = np.full(size * size, len(points))  # of the nearest, the first point (as a stable sort would keep)
+    np.minimum.at(win, cell[cand], cand)
+    first = win[win < len(points)]
     return np.bincount(labels[first] + 1, minlength=n_labels + 1)[1:]
 
 

@@ -226,12 +226,14 @@ def _overlap(a: list[tuple[np.ndarray, np.ndarray]], b: list[tuple[np.ndarray, n
 
 def hull_planes(pts: np.ndarray) -> np.ndarray:
     """Face planes (m, 4) of the convex hull of points, rows (n, c) with unit outward n and
-    n . x + c <= 0 inside (one row per hull triangle)."""
+    n . x + c <= 0 inside (one row per flat face: coplanar triangles share one)."""
     mesh = manifold3d.Manifold.hull_points(np.asarray(pts, dtype=float)).to_mesh()
     v, f = np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)
     n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
     n /= np.linalg.norm(n, axis=1, keepdims=True)
-    return np.column_stack([n, -np.einsum("ij,ij->i", n, v[f[:, 0]])])
+    planes = np.column_stack([n, -np.einsum("ij,ij->i", n, v[f[:, 0]])])
+    _, first = np.unique(np.round(planes, 9), axis=0, return_index=True)  # one row per flat face
+    return planes[np.sort(first)]
 
 
 def _short_of_contact(model, statics: dict[str, FingerStatics], pieces: list[np.ndarray], coords: dict,
