@@ -45,14 +45,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from manifold3d import Manifold, OpType
+from manifold3d import Manifold
 
 from dashcad.export import cachefile
 from dashcad.faults import checkpoint
 from dashcad.geometry.cover import Cover
 from dashcad.geometry.deviation import Fit, fit, solid64
 from dashcad.geometry.identity import canonical_hash
-from dashcad.geometry.solid import from_arrays
 
 FORMAT = 2  # bump when what is cached changes (2: entries carry a format record and a checksum)
 KIND = "coacd"
@@ -140,15 +139,6 @@ def merge_to_budget(hulls: list[tuple[np.ndarray, np.ndarray]], budget: int) -> 
         hulls = [h for k, h in enumerate(hulls) if k not in (i, j)] + [merged]
         vols = [v for k, v in enumerate(vols) if k not in (i, j)] + [mesh_volume(*merged)]
     return hulls
-
-
-def excess_pct(hulls, vertices, faces) -> float:
-    """Volume the hulls add over the envelope, in percent (union of hulls, exact CSG)."""
-    solids = [Manifold.hull_points(np.ascontiguousarray(v, dtype=float)) for v, _ in hulls]
-    union = Manifold.batch_boolean(solids, OpType.Add)
-    env = from_arrays(vertices, faces)
-    base = env.volume()
-    return 100.0 * (union.volume() - base) / base if base > 0 else 0.0
 
 
 def hull_arrays(hulls) -> dict[str, np.ndarray]:
@@ -381,10 +371,6 @@ class Combined:
     def warnings(self) -> list[str]:
         """Each cache problem once, in a fixed order."""
         return sorted({w for b in self._batches for w in b.warnings})
-
-    def cancel(self) -> None:
-        for b in self._batches:
-            b.cancel()
 
     def results(self) -> dict[str, Result]:
         total = sum(len(b._futures) for b in self._batches)
