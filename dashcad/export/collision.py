@@ -185,10 +185,10 @@ FIT_KIND = "fit"
 
 
 class FitCache:
-    """Measured fits (:class:`Fit`) on disk, keyed by the envelope's canonical hash, the
-    hulls' points and the sampling: measuring is most of a construction build's collision
-    time, and an unchanged link needs it once. Damaged entries heal as CoACD's do; an
-    unwritable folder only costs time. ``root`` None: nothing is cached."""
+    """Measured fits (:class:`Fit`) on disk, keyed by the envelope's exact arrays (the
+    samples follow its triangle order), the hulls' points and the sampling: measuring is
+    most of a construction build's collision time, and an unchanged link needs it once.
+    Damaged entries heal as CoACD's do; an unwritable folder only costs time. ``root`` None: nothing is cached."""
 
     def __init__(self, root: Path | None, warnings: list[str]):
         self.dir = root / "fit" if root is not None else None
@@ -196,7 +196,9 @@ class FitCache:
 
     def key(self, job: Job, hull_points: list[np.ndarray], sampling: tuple[float, int]) -> str:
         pts = {f"p{i}": np.asarray(v, dtype=np.float64) for i, v in enumerate(hull_points)}
-        blob = json.dumps({"mesh": canonical_hash(job.vertices, job.faces), "hulls": cachefile.digest(pts),
+        mesh = cachefile.digest({"v": np.asarray(job.vertices, dtype=np.float64),
+                                 "f": np.asarray(job.faces, dtype=np.int64)})  # exact: sampling follows the order
+        blob = json.dumps({"mesh": mesh, "hulls": cachefile.digest(pts),
                            "sampling": list(sampling), "format": FIT_FORMAT}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()
 
