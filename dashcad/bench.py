@@ -2,7 +2,8 @@
 
 Times whole ``dashcad build`` processes, the way a user meets them, for each collision
 method side by side (``construct``, the default; ``coacd``, the CoACD-only pipeline;
-``hull``), in the same run, each step the median of ``--runs`` repetitions:
+``hull``), in the same run (after one untimed warm-up build), each step the median of ``--runs``
+repetitions:
 
 1. cold full build (print + sim, and the report unless ``--no-report``) with an empty cache;
 2. warm rebuild with nothing changed;
@@ -164,8 +165,20 @@ def _line_with(proc: subprocess.Popen, needle: str, starts: tuple[str, ...], tim
     return False
 
 
+def warm_up(design: str, root: Path, method: str, extra: tuple[str, ...]) -> None:
+    """One untimed cold build first: the method timed first would otherwise also pay what
+    only a machine's first run pays (libraries into memory, caches outside dashcad's)."""
+    shutil.copytree(shipped("designs"), root / "params")
+    shutil.copytree(shipped("templates"), root / "templates")
+    env = dict(os.environ, DASHCAD_CACHE=str(root / "cache"))
+    _run([sys.executable, "-m", "dashcad", "--params", str(root / "params"), "build", design, "--out",
+          str(root / "out"), "--collision", method, "-q", *extra], env)
+    shutil.rmtree(root, ignore_errors=True)
+
+
 def time_builds(design: str, work: Path, runs: int, methods: tuple[str, ...] = METHODS,
                 extra: tuple[str, ...] = ()) -> dict:
+    warm_up(design, work / "warm-up", methods[0], extra)
     load0 = os.getloadavg()[0]
     samples: dict = {}
     quality: dict = {}
