@@ -27,7 +27,8 @@ from pathlib import Path
 from dashcad import __version__
 from dashcad.errors import DashcadError, ExportError, MachineError
 from dashcad.export import collision as col
-from dashcad.export.preview import write_preview
+from dashcad.export import painter
+from dashcad.export.preview import draw_preview
 from dashcad.export.printfiles import write_print
 from dashcad.export.simfiles import write_sim
 from dashcad.faults import checkpoint
@@ -89,13 +90,18 @@ class BuildResult:
 
 
 def warm(design: Design, opts: BuildOptions) -> None:
-    """Compute in memory what a rebuild of ``design`` needs most (its solids and model) and
-    load the simulator its check uses, writing nothing: a process that stays running
-    (``build --watch``) then pays on the first change only for what the change touches."""
+    """Compute in memory what a rebuild of ``design`` needs most (its solids and collision
+    envelopes: memoised, so a change rebuilds only what it touches), load the simulator its
+    check uses and start the preview's helper process, writing nothing: a process that
+    stays running (``build --watch``) then pays on the first change only for what the
+    change touches. (The model itself is not built: its poses depend on every parameter.)"""
     session = design.family.session(design, opts)
     session.parts()
+    if opts.preview:
+        painter.start()
     if "sim" in opts.targets_for(design):
-        session.model()
+        for batch in session.collision_batches():
+            list(batch.jobs)
         load_mujoco()
 
 
@@ -194,6 +200,7 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
     tmp.mkdir()
     checkpoint("temp-created")
     result = BuildResult(final, {}, up_to_date=False, notices=notes)
+    background: list[painter.Drawing] = []  # the preview, drawn while the sim target is built
     try:
         manifest = {"dashcad": __version__, "design": design.name, "family": design.family.name,
                     "params_hash": design.params_hash, "sources": sources,
@@ -201,7 +208,6 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
         session = design.family.session(design, opts, progress)
         # CoACD runs in the background while the print files are written
         collision = start_collision(session, opts, progress) if "sim" in targets else None
-        background: list = []
         for t in targets:
             t0 = time.perf_counter()
             section, warnings = _build_target(session, t, tmp, opts, progress, collision, background, result)
@@ -211,10 +217,7 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
             result.timings[t] = time.perf_counter() - t0
             checkpoint(f"{t}-written")
         for job in background:  # the preview, drawn while the sim target was built
-            job.join()
-            if job.error is not None:
-                raise job.error
-            result.notices += job.value or []
+            result.notices += job.join()
         checkpoint("preview-drawn")
         file_targets = {rel: t for t in targets for rel in _files_under(tmp, t)}
         # keep the other target's outputs when they are still current
@@ -233,6 +236,8 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
         checkpoint("done")
     except BaseException:
         col.cancel_all()  # wherever it stopped: even before start_collision returned
+        for job in background:
+            job.abandon()
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     result.manifest = manifest
@@ -309,27 +314,6 @@ def _files_under(root: Path, target: str) -> list[str]:
     return out
 
 
-class _Background:
-    """A thread that keeps its exception for the caller (pictures render in parallel
-    with the simulation export: MuJoCo's renderer runs outside the GIL)."""
-
-    def __init__(self, fn, *args):
-        import threading
-        self.error = None
-        self.value = None
-
-        def run():
-            try:
-                self.value = fn(*args)
-            except BaseException as e:  # noqa: BLE001 - re-raised by the build
-                self.error = e
-        self.thread = threading.Thread(target=run, daemon=True)
-        self.thread.start()
-
-    def join(self) -> None:
-        self.thread.join()
-
-
 def start_collision(session, opts: BuildOptions, progress: Progress) -> col.Combined:
     """Start the session's collision batches as they come: with two or more processes the
     first (cheap, early) batch gets all but one, every later one a process of its own, so
@@ -354,33 +338,6 @@ def start_collision(session, opts: BuildOptions, progress: Progress) -> col.Comb
     return col.Combined(pending, progress, coacd if method != "hull" else None)
 
 
-GL_WORDS = ("opengl", "egl", "osmesa", "glfw", "mujoco_gl", "glgeterror", "mjr_makecontext", "gl context",
-            "headless rendering")
-
-
-def opengl_failure(e: BaseException) -> MachineError | None:
-    """The message for a picture that failed because the machine has no usable OpenGL."""
-    text = f"{type(e).__name__} {e}".lower()
-    if isinstance(e, MachineError) or not any(w in text for w in GL_WORDS):
-        return None
-    return MachineError(f"cannot draw pictures: no usable OpenGL ({str(e)[:160]})\n"
-                        "  fix:  install EGL (Debian: libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl, "
-                        "or build with --no-preview")
-
-
-def draw_preview(*args) -> list[str]:
-    """preview.png (see :func:`write_preview`); OpenGL failures become a MachineError."""
-    try:
-        return write_preview(*args)
-    except Exception as e:  # noqa: BLE001 - only OpenGL and disk failures are translated
-        if isinstance(e.__cause__, OSError):  # the picture could not be saved (a full disk...)
-            raise MachineError(describe_os_error(e.__cause__, "cannot write preview.png")) from e
-        gl = opengl_failure(e)
-        if gl is None:
-            raise
-        raise gl from e
-
-
 def _build_target(session, target: str, out: Path, opts: BuildOptions, progress: Progress,
                   collision: col.Combined | None, background: list, result: BuildResult) -> tuple[dict, list[str]]:
     design = session.design
@@ -397,8 +354,8 @@ def _build_target(session, target: str, out: Path, opts: BuildOptions, progress:
         progress("print files", 1, 1)
         if opts.preview:
             args = (parts, design.params, out / "preview.png", design.name, opts.cache_dir)
-            if "sim" in opts.targets_for(design):
-                background.append(_Background(draw_preview, *args))
+            if "sim" in opts.targets_for(design):  # drawn by the helper process while sim is built
+                background.append(painter.Drawing(*args))
             else:
                 progress("preview", 0, 1)
                 result.notices += draw_preview(*args)

@@ -13,7 +13,7 @@ from manifold3d import Manifold
 from dashcad import families
 from dashcad.export import collision as col
 from dashcad.geometry.cover import Cover, Piece
-from dashcad.geometry.deviation import fit, point_triangle_distance, solid64
+from dashcad.geometry.deviation import BRUTE_FORCE_PAIRS, fit, point_triangle_distance, solid64
 from dashcad.geometry.primitives import box, cylinder_z, union
 
 TOL_MM, TOL_PCT = 0.5, 1.0
@@ -65,6 +65,16 @@ def test_point_triangle_distance_closed_forms():
                     [0.25, 0.25, 0.0]])  # on it
     d = point_triangle_distance(pts, tri)
     assert d == pytest.approx([3.0, 2.0, np.sqrt(2.0), 0.0], abs=1e-6)
+
+
+def test_point_triangle_distance_large_problems_match_brute_force():
+    """Above the brute-force size the distances come from a spatial index: same values."""
+    rng = np.random.default_rng(1)
+    tris = rng.random((700, 3, 3)) * 20.0
+    pts = rng.random((900, 3)) * 24.0 - 2.0
+    assert len(pts) * len(tris) > BRUTE_FORCE_PAIRS
+    brute = np.concatenate([point_triangle_distance(pts[i:i + 100], tris) for i in range(0, len(pts), 100)])
+    assert point_triangle_distance(pts, tris) == pytest.approx(brute, abs=1e-9)
 
 
 def test_pruning_drops_pieces_inside_another():

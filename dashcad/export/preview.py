@@ -14,14 +14,17 @@ from __future__ import annotations
 
 import hashlib
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from dashcad.errors import MachineError
 from dashcad.export import cachefile
 from dashcad.export.collision import default_cache_dir
 from dashcad.fabrication.printed import printed
 from dashcad.geometry.identity import canonical_hash
+from dashcad.paths import describe_os_error
 from dashcad.render import Item, fit_camera, render_views, save_png
 
 VERSION = 3  # 3: entries carry a format record and a checksum
@@ -40,40 +43,98 @@ def load_thumb(path: Path, key: str, size: int) -> np.ndarray:
     return img
 
 
+@dataclass(frozen=True)
+class Tile:
+    """What the sheet shows of one part: its mesh as it lies on the bed (mm) and its
+    caption. Plain arrays, so a tile can be drawn in another process."""
+
+    name: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    rgba: tuple[float, ...]
+    quantity: int
+    bbox_mm: tuple[float, ...]
+
+
+def tiles_of(parts: dict, params) -> list[Tile]:
+    """The parts as the sheet draws them, by name."""
+    out = []
+    for n in sorted(parts):
+        pp = printed(parts[n])
+        out.append(Tile(n, pp.vertices, pp.faces, tuple(params.materials[pp.material].color), pp.quantity,
+                        pp.bbox_mm))
+    return out
+
+
+GL_WORDS = ("opengl", "egl", "osmesa", "glfw", "mujoco_gl", "glgeterror", "mjr_makecontext", "gl context",
+            "headless rendering")
+
+
+def opengl_failure(e: BaseException) -> MachineError | None:
+    """The message for a picture that failed because the machine has no usable OpenGL."""
+    text = f"{type(e).__name__} {e}".lower()
+    if isinstance(e, MachineError) or not any(w in text for w in GL_WORDS):
+        return None
+    return MachineError(f"cannot draw pictures: no usable OpenGL ({str(e)[:160]})\n"
+                        "  fix:  install EGL (Debian: libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl, "
+                        "or build with --no-preview")
+
+
+def draw_preview(parts: dict, params, path: Path, title: str, cache_dir: Path | None = None) -> list[str]:
+    """preview.png (see :func:`write_preview`) for a build: OpenGL and disk failures become
+    a MachineError."""
+    return draw_tiles(tiles_of(parts, params), path, title, cache_dir or default_cache_dir())
+
+
+def draw_tiles(tiles: list[Tile], path: Path, title: str, cache_dir: Path) -> list[str]:
+    """:func:`draw_sheet` with the build's error messages (what the helper process runs)."""
+    try:
+        return draw_sheet(tiles, path, title, cache_dir)
+    except Exception as e:  # noqa: BLE001 - only OpenGL and disk failures are translated
+        if isinstance(e.__cause__, OSError):  # the picture could not be saved (a full disk...)
+            raise MachineError(describe_os_error(e.__cause__, "cannot write preview.png")) from e
+        gl = opengl_failure(e)
+        if gl is None:
+            raise
+        raise gl from e
+
+
 def write_preview(parts: dict, params, path: Path, title: str, cache_dir: Path | None = None,
                   size: int | None = None) -> list[str]:
     """Draw the sheet; returns the cache warnings (damaged or unwritable entries)."""
-    size = size or (240 if len(parts) > 9 else 440)  # a study of many coupons: smaller tiles
-    cache = (cache_dir or default_cache_dir()) / "thumbs"
-    names = sorted(parts)
-    pps = {n: printed(parts[n]) for n in names}
-    fits = {n: fit_camera(pps[n].vertices / 1000, AZIMUTH, ELEVATION, FOVY)[1] for n in names}
+    return draw_sheet(tiles_of(parts, params), path, title, cache_dir or default_cache_dir(), size)
+
+
+def draw_sheet(tiles: list[Tile], path: Path, title: str, cache_dir: Path, size: int | None = None) -> list[str]:
+    """The sheet of ``tiles`` (see :func:`write_preview`), thumbnails through the cache in
+    ``cache_dir``."""
+    size = size or (240 if len(tiles) > 9 else 440)  # a study of many coupons: smaller tiles
+    cache = Path(cache_dir) / "thumbs"
+    fits = {t.name: fit_camera(t.vertices / 1000, AZIMUTH, ELEVATION, FOVY)[1] for t in tiles}
     far = max(fits.values())
     keys, images, todo, warnings = {}, {}, [], []
-    for n in names:
-        pp = pps[n]
-        rgba = tuple(params.materials[pp.material].color)
-        blob = f"{canonical_hash(pp.vertices, pp.faces)} {rgba} {size} {far:.9f} {VERSION}"
-        keys[n] = hashlib.sha256(blob.encode()).hexdigest()
-        f = cache / f"{keys[n]}.npz"
+    for t in tiles:
+        blob = f"{canonical_hash(t.vertices, t.faces)} {t.rgba} {size} {far:.9f} {VERSION}"
+        keys[t.name] = hashlib.sha256(blob.encode()).hexdigest()
+        f = cache / f"{keys[t.name]}.npz"
         if f.is_file():
             try:
-                images[n] = load_thumb(f, keys[n], size)
+                images[t.name] = load_thumb(f, keys[t.name], size)
                 continue
             except (OSError, cachefile.Damaged) as e:
-                warnings.append(cachefile.heal(f, str(e), f"thumbnail ({n})"))
-        todo.append(n)
+                warnings.append(cachefile.heal(f, str(e), f"thumbnail ({t.name})"))
+        todo.append(t)
     if todo:
         cachefile.remove_stale_temps(cache)
-        views = [[Item(pps[n].vertices, pps[n].faces, tuple(params.materials[pps[n].material].color))] for n in todo]
+        views = [[Item(t.vertices, t.faces, t.rgba)] for t in todo]
         drawn = render_views(views, size, size, azimuth=AZIMUTH, elevation=ELEVATION, floor=True, distance_m=far)
-        for n, img in zip(todo, drawn, strict=True):
-            images[n] = img
-            warnings += _cache(cache, keys[n], img)
-    tiles = [_crop(images[n], fits[n] / far) for n in names]
-    labels = [f"{n} x{pps[n].quantity}  ({' x '.join(f'{s:.0f}' for s in pps[n].bbox_mm)} mm)" for n in names]
+        for t, img in zip(todo, drawn, strict=True):
+            images[t.name] = img
+            warnings += _cache(cache, keys[t.name], img)
+    crops = [_crop(images[t.name], fits[t.name] / far) for t in tiles]
+    labels = [f"{t.name} x{t.quantity}  ({' x '.join(f'{s:.0f}' for s in t.bbox_mm)} mm)" for t in tiles]
     px_per_mm = size / (2 * far * 1000 * math.tan(math.radians(FOVY) / 2))
-    save_png(sheet(tiles, labels, title, px_per_mm), path)
+    save_png(sheet(crops, labels, title, px_per_mm), path)
     return sorted(set(warnings))
 
 

@@ -18,10 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from manifold3d import Manifold, Mesh64, OpType
 
-PAIRS_PER_CHUNK = 1 << 18  # point-triangle pairs evaluated at once
-CHUNK_POINTS = 64  # points measured together
-BIG_TRIANGLES = 64  # the largest triangles bound the distance near big faces
-CHUNK_CELL_MM = 4.0  # points are sorted by cells of this size, so a chunk is compact
+BRUTE_FORCE_PAIRS = 1 << 18  # up to this many point-triangle pairs: brute force, no spatial index
 SLIVER_MM = 1e-4  # a difference region thinner than this on average is rounding (float32 meshes), not shape
 EXACT = 1e-9  # of the solid's volume: a union this close to it has nothing outside it
 
@@ -147,30 +144,19 @@ def surface_samples(v: np.ndarray, faces: np.ndarray, spacing_mm: float, max_sam
 def point_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Distance from every point (n, 3) to the nearest of the triangles (m, 3, 3), exact.
 
-    Points go in spatially sorted chunks. The distance to any triangle's centroid, and to
-    the largest triangles themselves, bounds a point's answer from above, so only the
-    triangles whose boxes come that close to the chunk are measured."""
+    Small problems are solved by brute force here; larger ones by libigl's AABB tree
+    (point_mesh_squared_distance), imported only then: a hull's check of a finger link
+    (2000 points, 3000 triangles) takes 20 ms there, against 0.6 s pruned by hand."""
     points = np.asarray(points, dtype=np.float64)
     tris = np.asarray(tris, dtype=np.float64)
-    if len(points) * len(tris) <= PAIRS_PER_CHUNK:
+    if len(points) * len(tris) <= BRUTE_FORCE_PAIRS or len(points) == 0:
         return _nearest(points, tris)
-    lo, hi, centroids = tris.min(axis=1), tris.max(axis=1), tris.mean(axis=1)
-    area = np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1)
-    big = tris[np.argsort(area)[-BIG_TRIANGLES:]]
-    order = np.lexsort(np.floor(points / CHUNK_CELL_MM).T[::-1])
-    out = np.empty(len(points))
-    for i in range(0, len(points), CHUNK_POINTS):
-        idx = order[i:i + CHUNK_POINTS]
-        p = points[idx]
-        c = centroids - p[0]
-        q = p - p[0]
-        to_centroid = (np.einsum("ij,ij->i", q, q)[:, None] - 2 * _dots(q, c)
-                       + np.einsum("ij,ij->i", c, c)[None]).min(axis=1)
-        ub = np.minimum(np.sqrt(np.maximum(to_centroid, 0.0)), _nearest(p, big))
-        reach = float(ub.max()) + 1e-9
-        near = np.all((hi >= p.min(axis=0) - reach) & (lo <= p.max(axis=0) + reach), axis=1)
-        out[idx] = _nearest(p, tris[near])
-    return out
+    import igl  # noqa: PLC0415 - 0.3 s to import; most builds measure nothing this large
+    origin = points.mean(axis=0)  # small coordinates, as in _nearest
+    v = np.ascontiguousarray((tris - origin).reshape(-1, 3))
+    f = np.arange(len(v), dtype=np.int64).reshape(-1, 3)
+    d2, _, _ = igl.point_mesh_squared_distance(np.ascontiguousarray(points - origin), v, f)
+    return np.sqrt(np.maximum(np.asarray(d2, dtype=np.float64), 0.0))
 
 
 def _nearest(p: np.ndarray, tris: np.ndarray) -> np.ndarray:

@@ -22,15 +22,23 @@ def chain_to(model: Model, link: str) -> list:
 
 def _rot(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """(n, 3, 3) rotations about a unit axis (Rodrigues)."""
-    a = axis / np.linalg.norm(axis)
-    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    K, K2 = _cross_matrices(axis)
     s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
-    return np.eye(3)[None] + s * K[None] + (1 - c) * (K @ K)[None]
+    return np.eye(3)[None] + s * K[None] + (1 - c) * K2[None]
+
+
+def _cross_matrices(axis) -> tuple[np.ndarray, np.ndarray]:
+    """K (a x . as a matrix, a the unit axis) and K @ K: a rotation by t is I + sin t K + (1 - cos t) K^2."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return K, K @ K
 
 
 def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarray:
     """Positions (n, 3) in the root frame, mm, of ``point_mm`` (in ``link``'s frame) for
-    joint samples ``q_rad`` (n, len(chain)) ordered root to tip. Hinge joints only."""
+    joint samples ``q_rad`` (n, len(chain)) ordered root to tip. Hinge joints only. Each
+    joint's rotation is applied as R + sin q (R K) + (1 - cos q) (R K^2): 2-D products only."""
     chain = chain_to(model, link)
     q = np.atleast_2d(np.asarray(q_rad, dtype=float))
     n = q.shape[0]
@@ -41,7 +49,9 @@ def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarra
         p = p + _times(R, T[:3, 3])
         R = _times(R, T[:3, :3])
         if lk.joint is not None:
-            R = R @ _rot(np.asarray(lk.joint.axis, dtype=float), q[:, i])
+            K, K2 = _cross_matrices(lk.joint.axis)
+            s, c = np.sin(q[:, i])[:, None, None], np.cos(q[:, i])[:, None, None]
+            R = R + s * _times(R, K) + (1 - c) * _times(R, K2)
     return p + _times(R, np.asarray(point_mm, dtype=float))
 
 

@@ -213,14 +213,14 @@ def _distal_pose(model, finger: str, q: np.ndarray) -> tuple[np.ndarray, np.ndar
 def _overlap(a: list[tuple[np.ndarray, np.ndarray]], b: list[tuple[np.ndarray, np.ndarray]],
              tol_mm: float = 0.05) -> bool:
     """Whether a vertex of one set of convex pieces (vertices, face planes) lies inside a
-    piece of the other."""
+    piece of the other (deeper than ``tol_mm`` behind every face plane of the piece)."""
     for src, dst in ((a, b), (b, a)):
+        pts = np.vstack([v for v, _ in src])
         for box_pts, eq in dst:
             lo, hi = box_pts.min(axis=0) - tol_mm, box_pts.max(axis=0) + tol_mm
-            for pts, _ in src:
-                near = pts[((pts > lo) & (pts < hi)).all(axis=1)]  # only vertices within the piece's box
-                if len(near) and ((near @ eq[:, :3].T + eq[:, 3]) < -tol_mm).all(axis=1).any():
-                    return True
+            near = pts[((pts > lo) & (pts < hi)).all(axis=1)]  # only vertices within the piece's box
+            if len(near) and ((near @ eq[:, :3].T + eq[:, 3]) < -tol_mm).all(axis=1).any():
+                return True
     return False
 
 

@@ -1,0 +1,152 @@
+"""A helper process that draws a build's ``preview.png`` while the build goes on.
+
+Drawing the sheet is about a second of MuJoCo rendering and image work that holds the GIL
+for much of that time: in a thread of the build it slowed the simulation export nearly as
+much as it overlapped it. A process of its own draws on the other core. One helper serves
+a dashcad process: started (``python -m dashcad.export.painter``, so that a user's script
+needs no ``if __name__ == "__main__"`` guard) for the first preview and kept for the next
+ones (``build --watch``, a sweep worker that builds print files). It dies with the process
+that started it (PR_SET_PDEATHSIG) and ignores Ctrl-C, which is for the build.
+
+Requests and answers are pickles on two pipes of their own: the parts travel as plain
+arrays (:class:`~dashcad.export.preview.Tile`), errors come back as the messages a build in
+this process would give. One drawing at a time: a second thread that asks while the helper
+is busy draws in its own process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+from dashcad.errors import MachineError
+from dashcad.export.collision import default_cache_dir
+from dashcad.export.preview import draw_tiles, tiles_of
+
+
+class _Helper:
+    def __init__(self):
+        req_r, self._req_w = os.pipe()
+        self._res_r, res_w = os.pipe()
+        env = dict(os.environ, DASHCAD_PARENT_PID=str(os.getpid()))
+        self.proc = subprocess.Popen([sys.executable, "-m", "dashcad.export.painter", str(req_r), str(res_w)],
+                                     pass_fds=(req_r, res_w), env=env, stdin=subprocess.DEVNULL)
+        os.close(req_r)
+        os.close(res_w)
+        self.send = os.fdopen(self._req_w, "wb")
+        self.recv = os.fdopen(self._res_r, "rb")
+        self.busy = threading.Lock()
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def close(self) -> None:
+        for f in (self.send, self.recv):
+            with contextlib.suppress(OSError):
+                f.close()
+        if self.alive():
+            self.proc.kill()
+        self.proc.wait()
+
+
+_lock = threading.Lock()
+_helper: _Helper | None = None
+
+
+def _get() -> _Helper:
+    global _helper
+    with _lock:
+        if _helper is None or not _helper.alive():
+            if _helper is not None:
+                _helper.close()
+            _helper = _Helper()
+        return _helper
+
+
+def start() -> None:
+    """Start the helper now (a process that stays running draws its first preview sooner)."""
+    _get()
+
+
+def helper_pid() -> int | None:
+    """The helper's process id, if one is running."""
+    with _lock:
+        return _helper.proc.pid if _helper is not None and _helper.alive() else None
+
+
+class Drawing:
+    """``preview.png`` of ``parts`` being drawn by the helper; :meth:`join` waits for it and
+    returns the cache warnings, or raises what drawing raised."""
+
+    def __init__(self, parts: dict, params, path: Path, title: str, cache_dir: Path | None = None):
+        self._args = (tiles_of(parts, params), Path(path), title, Path(cache_dir or default_cache_dir()))
+        self._helper: _Helper | None = None
+        self._answered = False
+        h = _get()
+        if h.busy.acquire(blocking=False):
+            try:
+                pickle.dump(self._args, h.send, protocol=pickle.HIGHEST_PROTOCOL)
+                h.send.flush()
+                self._helper = h
+            except OSError:  # the helper is gone: drawn here, at join
+                h.busy.release()
+
+    def join(self) -> list[str]:
+        h = self._helper
+        if h is None:
+            return draw_tiles(*self._args)
+        try:
+            ok, value = pickle.load(h.recv)
+        except Exception:  # noqa: BLE001 - the helper died, or its answer does not load
+            ok, value = None, None
+        finally:
+            self._answered = True
+            h.busy.release()
+        if ok is None:  # the helper died while drawing: once more, here
+            return draw_tiles(*self._args)
+        if not ok:
+            raise value
+        return value
+
+    def abandon(self) -> None:
+        """The build failed: wait until the helper no longer writes into its folder."""
+        if self._helper is not None and not self._answered:
+            with contextlib.suppress(Exception):  # the build is failing already: its error is the one to show
+                self.join()
+
+
+def _serve(req_fd: int, res_fd: int) -> None:
+    """The helper's loop: draw every request, answer (True, warnings) or (False, error)."""
+    import signal
+
+    from dashcad.export.coacd_worker import die_with_parent
+    from dashcad.mujoco_env import load_mujoco
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(Exception):  # no OpenGL: the first drawing says so, in the build's words
+        load_mujoco()
+    with os.fdopen(req_fd, "rb") as req, os.fdopen(res_fd, "wb") as res:
+        while True:
+            try:
+                args = pickle.load(req)
+            except EOFError:  # the dashcad process is done: leave without the interpreter's teardown
+                os._exit(0)
+            try:
+                answer = (True, draw_tiles(*args))
+            except Exception as e:  # noqa: BLE001 - sent to the build, which raises it
+                answer = (False, e)
+            try:
+                data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception as e:  # noqa: BLE001 - an error that does not pickle: its words do
+                data = pickle.dumps((False, MachineError(f"drawing preview.png failed: {type(e).__name__}: {e}")))
+            res.write(data)
+            res.flush()
+
+
+if __name__ == "__main__":
+    _serve(int(sys.argv[1]), int(sys.argv[2]))
