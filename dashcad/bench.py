@@ -19,6 +19,7 @@ defaults in templates/dash-hand.yaml.
 from __future__ import annotations
 
 import argparse
+import compileall
 import dataclasses
 import json
 import os
@@ -167,7 +168,11 @@ def _line_with(proc: subprocess.Popen, needle: str, starts: tuple[str, ...], tim
 
 def warm_up(design: str, root: Path, method: str, extra: tuple[str, ...]) -> None:
     """One untimed cold build first: the method timed first would otherwise also pay what
-    only a machine's first run pays (libraries into memory, caches outside dashcad's)."""
+    only a machine's first run pays (libraries into memory, caches outside dashcad's). The
+    package's bytecode is compiled too: Python does that itself on a first run, unless
+    PYTHONDONTWRITEBYTECODE is set (as in some containers), and then every timed process
+    would compile dashcad's modules again (about 0.3 s)."""
+    compileall.compile_dir(str(Path(__file__).parent), quiet=1)
     shutil.copytree(shipped("designs"), root / "params")
     shutil.copytree(shipped("templates"), root / "templates")
     env = dict(os.environ, DASHCAD_CACHE=str(root / "cache"))

@@ -37,7 +37,7 @@ from dashcad.outdir import design_lock, recover, swap_in, temp_folder
 from dashcad.params import Design
 from dashcad.params.resolve import source_name
 from dashcad.paths import describe_os_error, is_safe_name, safe_join
-from dashcad.report import REPORT, write_report
+from dashcad.report import REPORT, draft_report, finish_report
 
 TARGETS = ("print", "sim")
 # where DASHCAD_KILL_AT can stop a build, in order ("coacd-running": while a CoACD worker
@@ -206,8 +206,16 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
                     "params_hash": design.params_hash, "sources": sources,
                     "targets": {}}
         session = design.family.session(design, opts, progress)
+        parallel_preview = opts.preview and "sim" in targets and "print" in targets
+        if parallel_preview:
+            painter.start()  # the helper starts up while the solids are built
+
+        def draw() -> None:  # once the first collision batch runs: the helper draws while the rest is built
+            if parallel_preview:
+                background.append(painter.Drawing(session.parts(), design.params, tmp / "preview.png", design.name,
+                                                  opts.cache_dir))
         # CoACD runs in the background while the print files are written
-        collision = start_collision(session, opts, progress) if "sim" in targets else None
+        collision = start_collision(session, opts, progress, draw) if "sim" in targets else None
         for t in targets:
             t0 = time.perf_counter()
             section, warnings = _build_target(session, t, tmp, opts, progress, collision, background, result)
@@ -216,18 +224,20 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
             manifest["targets"][t] = section
             result.timings[t] = time.perf_counter() - t0
             checkpoint(f"{t}-written")
-        for job in background:  # the preview, drawn while the sim target was built
+        carried = {t: sec for t, sec in reusable.items() if t not in targets}  # the other target, still current
+        manifest["targets"].update(carried)
+        draft = None
+        if opts.report:  # the report's slow part while the helper may still be drawing
+            progress("report", 0, 1)
+            draft = draft_report(design, session, {**manifest, "warnings": result.warnings})
+        for job in background:  # the preview, drawn while the rest was built
             result.notices += job.join()
         checkpoint("preview-drawn")
         file_targets = {rel: t for t in targets for rel in _files_under(tmp, t)}
-        # keep the other target's outputs when they are still current
-        for t, sec in reusable.items():
-            if t not in targets:
-                file_targets.update(_carry_over(old, t, final, tmp))
-                manifest["targets"][t] = sec
-        if opts.report:
-            progress("report", 0, 1)
-            file_targets[write_report(design, session, {**manifest, "warnings": result.warnings}, tmp)] = "report"
+        for t in carried:
+            file_targets.update(_carry_over(old, t, final, tmp))
+        if draft is not None:  # the page lists the files, the preview among them
+            file_targets[finish_report(draft, tmp)] = "report"
             progress("report", 1, 1)
         checkpoint("report-written")
         _write_manifest(manifest, result.warnings, file_targets, tmp)
@@ -314,11 +324,13 @@ def _files_under(root: Path, target: str) -> list[str]:
     return out
 
 
-def start_collision(session, opts: BuildOptions, progress: Progress) -> col.Combined:
+def start_collision(session, opts: BuildOptions, progress: Progress,
+                    started: Callable[[], None] = lambda: None) -> col.Combined:
     """Start the session's collision batches as they come: with two or more processes the
     first (cheap, early) batch gets all but one, every later one a process of its own, so
     a slow late decomposition (the palm, once it is built) does not queue behind them;
-    with one process everything runs one at a time."""
+    with one process everything runs one at a time. ``started`` is called once the first
+    batch runs."""
     n = opts.jobs or os.cpu_count() or 1
     cache = opts.cache_dir
     method = opts.collision
@@ -329,12 +341,15 @@ def start_collision(session, opts: BuildOptions, progress: Progress) -> col.Comb
         pending = [col.start([j for b in bs for j in b.jobs], bs[0].coacd, method, 1, cache, covers_cfg=bs[0].covers)
                    for bs in groups.values()]
         coacd = next((bs[0].coacd for bs in groups.values() if bs[0].coacd is not None), None)
+        started()
         return col.Combined(pending, progress, coacd if method != "hull" else None)
     pending, coacd = [], None
     for i, b in enumerate(session.collision_batches()):
         workers = max(1, n - 1) if i == 0 else 1
         pending.append(col.start(list(b.jobs), b.coacd, method, workers, cache, covers_cfg=b.covers))
         coacd = coacd or b.coacd
+        if i == 0:
+            started()
     return col.Combined(pending, progress, coacd if method != "hull" else None)
 
 
@@ -352,14 +367,10 @@ def _build_target(session, target: str, out: Path, opts: BuildOptions, progress:
         section = write_print(parts, design.params, design.name, out,
                               design.resolved.origins.get(("print", "printer"), ("", None)))
         progress("print files", 1, 1)
-        if opts.preview:
-            args = (parts, design.params, out / "preview.png", design.name, opts.cache_dir)
-            if "sim" in opts.targets_for(design):  # drawn by the helper process while sim is built
-                background.append(painter.Drawing(*args))
-            else:
-                progress("preview", 0, 1)
-                result.notices += draw_preview(*args)
-                progress("preview", 1, 1)
+        if opts.preview and "sim" not in opts.targets_for(design):  # else the helper draws it (start_collision)
+            progress("preview", 0, 1)
+            result.notices += draw_preview(parts, design.params, out / "preview.png", design.name, opts.cache_dir)
+            progress("preview", 1, 1)
         section["params_hash"] = design.params_hash
         return section, session.print_warnings()
     if target == "sim":

@@ -156,7 +156,7 @@ def test_a_bad_space_file_reports_every_problem(tmp_path):
     for text in ("max must be above min", "a key path like", "at least two different values", "unknown key",
                  "needs mutation", "the step size xi", "bad.yaml:5"):
         assert text in r.output, text
-    assert not list(tmp_path.glob("*.yaml"))[1:]  # nothing written
+    assert [p.name for p in tmp_path.rglob("*.yaml")] == [bad.name]  # nothing written beside the bad space
 
 
 def test_a_design_of_another_family_is_not_a_point_of_the_hand_space():

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import PARAMS
+from conftest import PARAMS, TEMPLATES
 
 from dashcad.errors import DashcadError
 from dashcad.watch import changed_files, stamp, watch
@@ -141,7 +141,25 @@ def _until(proc, needle: str) -> str:
     raise AssertionError("the watcher stopped")
 
 
-def test_sources_of_a_design_are_its_extends_chain(tmp_path):
+def test_a_users_design_is_watched_through_every_file_it_extends(tmp_path):
+    """What --watch watches: the user's file, the shipped design it extends and the
+    templates under that, root first; an edit of the parent rebuilds the child."""
+    import shutil
+
     from dashcad.families import load_design
-    d = load_design("v7", PARAMS)
-    assert Path(d.resolved.chain[-1]) == d.path and len(d.resolved.chain) >= 2
+    params = tmp_path / "params"
+    shutil.copytree(PARAMS, params)
+    shutil.copytree(TEMPLATES, tmp_path / "templates")
+    (params / "mine.yaml").write_text("schema_version: 1\nextends: v7\nfinger:\n  fingertip:\n    thickness_mm: 6.5\n")
+    d = load_design("mine", params)
+    chain = [Path(p) for p in d.resolved.chain]
+    assert chain[-2:] == [params / "v7.yaml", params / "mine.yaml"] and len(chain) > 2
+    assert all(p.is_file() and tmp_path in p.parents for p in chain)
+    parent = params / "v7.yaml"
+    script = Script([lambda: parent.write_text(parent.read_text() + "\n# edited\n")])
+    built = []
+    events = list(watch(params / "mine.yaml", lambda: load_design("mine", params), built.append,
+                        lambda d: [Path(p) for p in d.resolved.chain], 0.0, keep_going=lambda: not script.done,
+                        sleep=script.sleep))
+    assert [(e.kind, tuple(p.name for p in e.changed)) for e in events] == [("built", ("mine.yaml",)),
+                                                                           ("built", ("v7.yaml",))]

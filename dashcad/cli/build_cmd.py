@@ -57,19 +57,7 @@ def _watch(obj, design: str, opts: BuildOptions, interval: float, quiet: bool) -
     """The --watch loop: each event is a line (a rebuild's summary, or what is wrong)."""
     first = obj["load"](design)  # a design that does not load at all is an error, as without --watch
     click.echo(f"watching {first.name} ({len(first.resolved.chain)} files); Ctrl-C stops", err=True)
-    busy, passes = [False], [0]
-
-    def rebuild(d):
-        busy[0] = True
-        try:
-            res = built(d, opts, quiet)
-            if res.up_to_date and not passes[0]:  # nothing to build: hold its solids, so the first change is fast
-                warm(d, opts)
-            passes[0] += 1
-            return d, res
-        finally:
-            busy[0] = False
-
+    rebuild = _Rebuild(opts, quiet)
     try:
         for ev in watch_design(first.path, lambda: obj["load"](design), rebuild, lambda d: list(d.resolved.chain),
                                interval):
@@ -84,8 +72,28 @@ def _watch(obj, design: str, opts: BuildOptions, interval: float, quiet: bool) -
                        f"(changed: {what})", err=True)
     except KeyboardInterrupt:
         click.echo("stopped watching", err=True)
-        if busy[0]:
+        if rebuild.busy:
             raise
+
+
+class _Rebuild:
+    """One pass of the --watch loop: build, and remember whether it is still building (a
+    Ctrl-C then exits 130) and whether it has built before."""
+
+    def __init__(self, opts: BuildOptions, quiet: bool):
+        self.opts, self.quiet = opts, quiet
+        self.busy, self.passes = False, 0
+
+    def __call__(self, d):
+        self.busy = True
+        try:
+            res = built(d, self.opts, self.quiet)
+            if res.up_to_date and not self.passes:  # nothing to build: hold its solids, so the first change is fast
+                warm(d, self.opts)
+            self.passes += 1
+            return d, res
+        finally:
+            self.busy = False
 
 
 def _summary(d, res) -> None:

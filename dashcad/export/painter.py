@@ -33,7 +33,9 @@ class _Helper:
     def __init__(self):
         req_r, self._req_w = os.pipe()
         self._res_r, res_w = os.pipe()
-        env = dict(os.environ, DASHCAD_PARENT_PID=str(os.getpid()))
+        # Mesa's software rasteriser on one core: the build has the other (with all of them, a
+        # drawing that overlaps the build slowed it by a third)
+        env = dict(os.environ, DASHCAD_PARENT_PID=str(os.getpid()), LP_NUM_THREADS="1")
         self.proc = subprocess.Popen([sys.executable, "-m", "dashcad.export.painter", str(req_r), str(res_w)],
                                      pass_fds=(req_r, res_w), env=env, stdin=subprocess.DEVNULL)
         os.close(req_r)

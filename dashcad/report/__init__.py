@@ -4,7 +4,7 @@
 Each is one self-contained file (three.js, the viewer, the model as GLB, the pictures all
 inline) that opens from disk with no network; the same inputs give the same bytes."""
 
-from dashcad.report.build_report import REPORT, report_html, write_report
+from dashcad.report.build_report import REPORT, Draft, draft_report, finish_report, write_report
 from dashcad.report.diff_page import diff_html, write_diff_html
 
-__all__ = ["REPORT", "diff_html", "report_html", "write_diff_html", "write_report"]
+__all__ = ["REPORT", "Draft", "diff_html", "draft_report", "finish_report", "write_diff_html", "write_report"]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -35,23 +36,35 @@ SUMMARY_KEYS = {"links", "joints", "total_mass_kg", "link_masses_g", "joint_deri
                 "key", "params_hash", "loops_closed", "tendon_source", *FILE_KEYS}
 
 
-def write_report(design, session, manifest: dict, folder: Path) -> str:
-    """Write ``folder/report.html`` for the build in ``folder``; returns its name."""
-    (folder / REPORT).write_text(report_html(design, session, manifest, folder), encoding="utf-8")
-    return REPORT
+@dataclass(frozen=True)
+class Draft:
+    """A report with everything but what it reads from the build folder (the pictures and
+    the file list): the slow part, made while the preview is still being drawn."""
+
+    design: object
+    manifest: dict
+    head: tuple[tuple[str, str, str], ...]  # (anchor, title, html) before the pictures
+    viewer: str
 
 
-def report_html(design, session, manifest: dict, folder: Path) -> str:
+def draft_report(design, session, manifest: dict) -> Draft:
     sim = manifest.get("targets", {}).get("sim")
+    viewer_html = viewer(viewer_scene(design, session), model_glb(session.model())) if sim is not None else ""
+    head = (("parameters", "Parameters", parameters_section(design)),
+            ("parts", "Parts", parts_section(design, session, manifest)),
+            ("metrics", "Metrics", metrics_section(design, session)),
+            ("simulation", "Simulation", sim_section(session, sim)))
+    return Draft(design, manifest, head, viewer_html)
+
+
+def finish_report(draft: Draft, folder: Path) -> str:
+    """Write ``folder/report.html`` from ``draft`` and the folder's files; returns its name."""
+    design, manifest = draft.design, draft.manifest
     body, nav = [], []
-    if sim is not None:
-        body.append(viewer(viewer_scene(design, session), model_glb(session.model())))
+    if draft.viewer:
+        body.append(draft.viewer)
         nav.append(("view", "3D view"))
-    for anchor, title, html in (("parameters", "Parameters", parameters_section(design)),
-                                ("parts", "Parts", parts_section(design, session, manifest)),
-                                ("metrics", "Metrics", metrics_section(design, session)),
-                                ("simulation", "Simulation", sim_section(session, sim)),
-                                ("pictures", "Pictures", pictures_section(folder, design.name)),
+    for anchor, title, html in (*draft.head, ("pictures", "Pictures", pictures_section(folder, design.name)),
                                 ("files", "Files", files_section(folder, manifest))):
         if html:
             nav.append((anchor, title))
@@ -61,8 +74,15 @@ def report_html(design, session, manifest: dict, folder: Path) -> str:
     subtitle = (f"{esc(design.family.name)} · resolved from {chain} · params {esc(design.params_hash[:16])}"
                 f" · dashcad {esc(__version__)}")
     if warn:
-        body.insert(1 if sim is not None else 0, f'<section id="warnings">{warn}</section>')
-    return page(f"dashcad report: {design.name}", subtitle, nav, "\n".join(body), sim is not None)
+        body.insert(1 if draft.viewer else 0, f'<section id="warnings">{warn}</section>')
+    html = page(f"dashcad report: {design.name}", subtitle, nav, "\n".join(body), bool(draft.viewer))
+    (folder / REPORT).write_text(html, encoding="utf-8")
+    return REPORT
+
+
+def write_report(design, session, manifest: dict, folder: Path) -> str:
+    """Write ``folder/report.html`` for the build in ``folder``; returns its name."""
+    return finish_report(draft_report(design, session, manifest), folder)
 
 
 def memo(design, what: str, compute):

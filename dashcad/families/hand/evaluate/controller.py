@@ -28,7 +28,8 @@ import numpy as np
 from dashcad.families.hand.evaluate.command import ControlMap
 from dashcad.families.hand.evaluate.config import FINGERS, OBJECT_NAMES, Benchmark, Synergy
 from dashcad.families.hand.evaluate.objects import ObjectInstance
-from dashcad.families.hand.evaluate.scene import Scene, load_mujoco, quat_of
+from dashcad.families.hand.evaluate.scene import Scene, quat_of
+from dashcad.mujoco_env import load_mujoco
 from dashcad.units import mm_to_m
 
 

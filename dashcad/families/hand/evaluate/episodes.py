@@ -27,7 +27,8 @@ import numpy as np
 
 from dashcad.families.hand.evaluate.config import Benchmark
 from dashcad.families.hand.evaluate.controller import Observation, Plan, Policy, TaskInfo
-from dashcad.families.hand.evaluate.scene import Scene, load_mujoco
+from dashcad.families.hand.evaluate.scene import Scene
+from dashcad.mujoco_env import load_mujoco
 
 OUTCOMES = ("success", "no_grasp", "slipped", "dropped", "unstable")
 MIN_GRASP_LINKS = 2

@@ -37,7 +37,8 @@ from dashcad.families.hand.evaluate.episodes import (
     qpos_of,
     state_size,
 )
-from dashcad.families.hand.evaluate.scene import Scene, SceneOptions, SceneRecipe, load_mujoco
+from dashcad.families.hand.evaluate.scene import Scene, SceneOptions, SceneRecipe
+from dashcad.mujoco_env import load_mujoco
 from dashcad.params.schema import to_plain
 
 BACKENDS = ("rollout", "pool")
@@ -261,7 +262,7 @@ class PoolRunner:
 
 
 def _quiet_worker() -> None:
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    load_mujoco()  # the headless backend before anything in the worker imports MuJoCo
 
 
 def make_runner(backend: str, ctx: Context, jobs: int | None):

@@ -36,7 +36,6 @@ WELD_SOLREF = (0.01, 1.0)  # ASSUMPTION: an arm holding its pose within ~1 mm un
 OBJECT_CONDIM = 4  # sliding and torsional friction (a pinched object resists spinning)
 
 
-__all__ = ["load_mujoco"]  # re-exported: the benchmark's modules import it from here
 
 
 @dataclass(frozen=True)
