@@ -224,7 +224,8 @@ def test_a_closed_loop_policy_plays_the_same_episode(v7_ctx):
     qpos, lift_state = run_policy(sc, v7_ctx.bench, task, policy, force, plan.lift_step, len(plan.ctrl))
     assert np.array_equal(lift_state, grasp[-1])
     assert np.array_equal(qpos, hold[:, 1:1 + sc.model.nq])
-    assert judge(sc, v7_ctx.bench, lift_state, 3, qpos).result in ("success", "slipped", "dropped", "no_grasp")
+    out = judge(sc, v7_ctx.bench, lift_state, 3, qpos)
+    assert out.result == "success" and out.lift_mm > 90.0, out  # the scripted grasp holds v7's sphere
 
 
 # whole evaluations ------------------------------------------------------------------------
