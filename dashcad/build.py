@@ -97,7 +97,7 @@ def warm(design: Design, opts: BuildOptions) -> None:
     change touches. (The model itself is not built: its poses depend on every parameter.)"""
     session = design.family.session(design, opts)
     session.parts()
-    if opts.preview:
+    if opts.preview and set(opts.targets_for(design)) == {"print", "sim"}:  # the preview's helper draws
         painter.start()
     if "sim" in opts.targets_for(design):
         for batch in session.collision_batches():
@@ -350,6 +350,8 @@ def start_collision(session, opts: BuildOptions, progress: Progress,
         coacd = coacd or b.coacd
         if i == 0:
             started()
+    if not pending:  # a family with nothing to collide
+        started()
     return col.Combined(pending, progress, coacd if method != "hull" else None)
 
 

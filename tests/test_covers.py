@@ -67,6 +67,14 @@ def test_point_triangle_distance_closed_forms():
     assert d == pytest.approx([3.0, 2.0, np.sqrt(2.0), 0.0], abs=1e-6)
 
 
+def test_a_triangle_with_two_equal_corners_is_its_segment():
+    seg = np.array([[[0.0, 0, 0], [0, 0, 0], [4, 0, 0]], [[0.0, 0, 0], [4, 0, 0], [0, 0, 0]],
+                    [[4.0, 0, 0], [0, 0, 0], [0, 0, 0]]])
+    pts = np.array([[2.0, 3.0, 0.0], [1.0, 0.0, 2.0], [-3.0, 4.0, 0.0], [6.0, 0.0, 0.0]])
+    for tri in seg:
+        assert point_triangle_distance(pts, tri[None]) == pytest.approx([3.0, 2.0, 5.0, 2.0], abs=1e-9)
+
+
 def test_point_triangle_distance_large_problems_match_brute_force():
     """Above the brute-force size the distances come from a spatial index: same values."""
     rng = np.random.default_rng(1)

@@ -51,3 +51,22 @@ def test_the_helpers_errors_are_the_builds_messages(tmp_path, coupon_parts):
     with pytest.raises(DashcadError, match="cannot write"):
         painter.Drawing(parts, params, tmp_path / "no-such-folder" / "a.png", "c", tmp_path / "c").join()
     assert painter.Drawing(parts, params, tmp_path / "a.png", "c", tmp_path / "c").join() == []  # still serving
+
+
+def test_a_ctrl_c_while_waiting_leaves_no_stale_answer(tmp_path, coupon_parts):
+    """Interrupted while the helper draws: the next drawing gets its own picture, not the
+    interrupted one's answer, and the interrupted one is no longer being written."""
+    parts, params = coupon_parts
+    job = painter.Drawing(parts, params, tmp_path / "a.png", "c", tmp_path / "cold-cache")
+    signal.setitimer(signal.ITIMER_REAL, 0.05)
+    old = signal.signal(signal.SIGALRM, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            job.join()
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    time.sleep(0.5)
+    assert not (tmp_path / "a.png").exists()  # its helper was stopped, not left drawing
+    assert painter.Drawing(parts, params, tmp_path / "b.png", "c", tmp_path / "c").join() == []
+    write_preview(parts, params, tmp_path / "here.png", "c", tmp_path / "c2")
+    assert (tmp_path / "b.png").read_bytes() == (tmp_path / "here.png").read_bytes()

@@ -19,29 +19,37 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
+import signal
 import subprocess
 import sys
 import threading
+import traceback
 from pathlib import Path
 
-from dashcad.errors import MachineError
+from dashcad.errors import DashcadError, MachineError
 from dashcad.export.collision import default_cache_dir
 from dashcad.export.preview import draw_tiles, tiles_of
 
 
 class _Helper:
     def __init__(self):
-        req_r, self._req_w = os.pipe()
-        self._res_r, res_w = os.pipe()
+        req_r, req_w = os.pipe()
+        res_r, res_w = os.pipe()
         # Mesa's software rasteriser on one core: the build has the other (with all of them, a
-        # drawing that overlaps the build slowed it by a third)
-        env = dict(os.environ, DASHCAD_PARENT_PID=str(os.getpid()), LP_NUM_THREADS="1")
-        self.proc = subprocess.Popen([sys.executable, "-m", "dashcad.export.painter", str(req_r), str(res_w)],
-                                     pass_fds=(req_r, res_w), env=env, stdin=subprocess.DEVNULL)
+        # drawing that overlaps the build slowed it by a third); dashcad importable as here
+        path = os.pathsep.join([str(Path(__file__).resolve().parents[2]), os.environ.get("PYTHONPATH", "")])
+        env = dict(os.environ, DASHCAD_PARENT_PID=str(os.getpid()), LP_NUM_THREADS="1", PYTHONPATH=path)
+        try:
+            self.proc = subprocess.Popen([sys.executable, "-m", "dashcad.export.painter", str(req_r), str(res_w)],
+                                         pass_fds=(req_r, res_w), env=env, stdin=subprocess.DEVNULL)
+        except BaseException:
+            for fd in (req_r, req_w, res_r, res_w):
+                os.close(fd)
+            raise
         os.close(req_r)
         os.close(res_w)
-        self.send = os.fdopen(self._req_w, "wb")
-        self.recv = os.fdopen(self._res_r, "rb")
+        self.send = os.fdopen(req_w, "wb")
+        self.recv = os.fdopen(res_r, "rb")
         self.busy = threading.Lock()
 
     def alive(self) -> bool:
@@ -49,7 +57,7 @@ class _Helper:
 
     def close(self) -> None:
         for f in (self.send, self.recv):
-            with contextlib.suppress(OSError):
+            with contextlib.suppress(OSError, ValueError):
                 f.close()
         if self.alive():
             self.proc.kill()
@@ -58,16 +66,37 @@ class _Helper:
 
 _lock = threading.Lock()
 _helper: _Helper | None = None
+_failed = False  # the helper could not start, or died before its first answer: draw here from now on
 
 
-def _get() -> _Helper:
-    global _helper
+def _get() -> _Helper | None:
+    """The running helper (started if needed), or None where none can run."""
+    global _helper, _failed
     with _lock:
+        if _failed:
+            return None
         if _helper is None or not _helper.alive():
             if _helper is not None:
                 _helper.close()
-            _helper = _Helper()
+            try:
+                _helper = _Helper()
+            except OSError:  # no process to spare (EAGAIN, EMFILE...): drawing here only costs time
+                _helper, _failed = None, True
         return _helper
+
+
+def _drop(h: _Helper, crashed_means_failed: bool = False) -> None:
+    """Stop using ``h`` (its pipes may hold half a message). With ``crashed_means_failed``,
+    a helper that exited by itself with an error (it cannot import, say) is not started
+    again in this process; one that was killed is."""
+    global _helper, _failed
+    with _lock:
+        if _helper is h:
+            _helper = None
+    h.close()
+    if crashed_means_failed and h.proc.returncode not in (0, -signal.SIGKILL):
+        with _lock:
+            _failed = True
 
 
 def start() -> None:
@@ -83,32 +112,44 @@ def helper_pid() -> int | None:
 
 class Drawing:
     """``preview.png`` of ``parts`` being drawn by the helper; :meth:`join` waits for it and
-    returns the cache warnings, or raises what drawing raised."""
+    returns the cache warnings, or raises what drawing raised. Wherever the helper cannot
+    draw (busy with another thread's drawing, gone, never started) the picture is drawn in
+    this process at :meth:`join`."""
 
     def __init__(self, parts: dict, params, path: Path, title: str, cache_dir: Path | None = None):
         self._args = (tiles_of(parts, params), Path(path), title, Path(cache_dir or default_cache_dir()))
         self._helper: _Helper | None = None
-        self._answered = False
         h = _get()
-        if h.busy.acquire(blocking=False):
-            try:
-                pickle.dump(self._args, h.send, protocol=pickle.HIGHEST_PROTOCOL)
-                h.send.flush()
-                self._helper = h
-            except OSError:  # the helper is gone: drawn here, at join
-                h.busy.release()
+        if h is None or not h.busy.acquire(blocking=False):
+            return
+        try:
+            pickle.dump(self._args, h.send, protocol=pickle.HIGHEST_PROTOCOL)
+            h.send.flush()
+            self._helper = h
+        except BaseException as e:  # half a request may be in the pipe: that helper is done
+            h.busy.release()
+            _drop(h)
+            if not isinstance(e, OSError | ValueError):
+                raise
 
-    def join(self) -> list[str]:
-        h = self._helper
-        if h is None:
-            return draw_tiles(*self._args)
+    def _answer(self) -> tuple[bool | None, object]:
+        """The helper's answer; (None, None) if it died first. Always frees the helper."""
+        h, self._helper = self._helper, None
         try:
             ok, value = pickle.load(h.recv)
-        except Exception:  # noqa: BLE001 - the helper died, or its answer does not load
-            ok, value = None, None
-        finally:
-            self._answered = True
+        except BaseException as e:  # died, or a Ctrl-C while waiting: its answer is lost, so is it
             h.busy.release()
+            _drop(h, crashed_means_failed=isinstance(e, Exception))
+            if not isinstance(e, Exception):
+                raise
+            return None, None
+        h.busy.release()
+        return ok, value
+
+    def join(self) -> list[str]:
+        if self._helper is None:
+            return draw_tiles(*self._args)
+        ok, value = self._answer()
         if ok is None:  # the helper died while drawing: once more, here
             return draw_tiles(*self._args)
         if not ok:
@@ -116,16 +157,15 @@ class Drawing:
         return value
 
     def abandon(self) -> None:
-        """The build failed: wait until the helper no longer writes into its folder."""
-        if self._helper is not None and not self._answered:
-            with contextlib.suppress(Exception):  # the build is failing already: its error is the one to show
-                self.join()
+        """The build failed: make sure the helper no longer writes into its folder (wait for
+        its answer, or stop it)."""
+        if self._helper is not None:
+            with contextlib.suppress(Exception):
+                self._answer()
 
 
 def _serve(req_fd: int, res_fd: int) -> None:
     """The helper's loop: draw every request, answer (True, warnings) or (False, error)."""
-    import signal
-
     from dashcad.export.coacd_worker import die_with_parent
     from dashcad.mujoco_env import load_mujoco
     die_with_parent()
@@ -141,6 +181,8 @@ def _serve(req_fd: int, res_fd: int) -> None:
             try:
                 answer = (True, draw_tiles(*args))
             except Exception as e:  # noqa: BLE001 - sent to the build, which raises it
+                if not isinstance(e, DashcadError):  # a bug: keep where it happened
+                    e.add_note(traceback.format_exc())
                 answer = (False, e)
             try:
                 data = pickle.dumps(answer, protocol=pickle.HIGHEST_PROTOCOL)

@@ -178,11 +178,13 @@ def _nearest(p: np.ndarray, tris: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         denom = va + vb + vc
         s, t = vb / denom, vc / denom  # inside the face
+        # an edge region only where the edge has a length (a triangle with two equal corners
+        # is its other edge, which must not be overridden by the zero-length one)
         for cond, s_, t_ in (
-                ((va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0), 1 - (d4 - d3) / ((d4 - d3) + (d5 - d6)),
-                 (d4 - d3) / ((d4 - d3) + (d5 - d6))),  # edge bc
-                ((vb <= 0) & (d2 >= 0) & (d6 <= 0), 0.0, d2 / (d2 - d6)),  # edge ac
-                ((vc <= 0) & (d1 >= 0) & (d3 <= 0), d1 / (d1 - d3), 0.0),  # edge ab
+                ((va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0) & ((d4 - d3) + (d5 - d6) > 0),
+                 1 - (d4 - d3) / ((d4 - d3) + (d5 - d6)), (d4 - d3) / ((d4 - d3) + (d5 - d6))),  # edge bc
+                ((vb <= 0) & (d2 >= 0) & (d6 <= 0) & (d2 - d6 > 0), 0.0, d2 / (d2 - d6)),  # edge ac
+                ((vc <= 0) & (d1 >= 0) & (d3 <= 0) & (d1 - d3 > 0), d1 / (d1 - d3), 0.0),  # edge ab
                 ((d6 >= 0) & (d5 <= d6), 0.0, 1.0),  # corner c
                 ((d3 >= 0) & (d4 <= d3), 1.0, 0.0),  # corner b
                 ((d1 <= 0) & (d2 <= 0), 0.0, 0.0)):  # corner a

@@ -214,6 +214,8 @@ def _overlap(a: list[tuple[np.ndarray, np.ndarray]], b: list[tuple[np.ndarray, n
              tol_mm: float = 0.05) -> bool:
     """Whether a vertex of one set of convex pieces (vertices, face planes) lies inside a
     piece of the other (deeper than ``tol_mm`` behind every face plane of the piece)."""
+    if not a or not b:
+        return False
     for src, dst in ((a, b), (b, a)):
         pts = np.vstack([v for v, _ in src])
         for box_pts, eq in dst:
