@@ -87,12 +87,3 @@ def sim_build(name: str, root, collision: str = "construct", cache=None):
 def sim_root(tmp_path_factory):
     return tmp_path_factory.mktemp("sim")
 
-
-def pytest_sessionfinish(session, exitstatus):
-    """Free the memoised solids before the interpreter's teardown: manifold3d's bindings
-    list every solid still alive at exit as a leak."""
-    import gc
-
-    from dashcad.geometry import memo
-    memo.clear()
-    gc.collect()
