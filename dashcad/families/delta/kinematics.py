@@ -232,22 +232,33 @@ def radius_at(d: Delta, z: float, angles: int = 180) -> float:
     th = np.linspace(0, 2 * math.pi, angles, endpoint=False)
     rmax = d.L + d.R_b
     radii = np.arange(0.0, rmax, 0.1)
-    R, T = np.meshgrid(radii, th)
-    P = np.column_stack([(R * np.cos(T)).ravel(), (R * np.sin(T)).ravel(), np.full(R.size, z)])
-    _, ok = ik_many(d, P)
-    ok = ok.reshape(R.shape)
-    first_bad = np.where(ok.all(axis=1), len(radii), np.argmin(ok, axis=1))
-    j = int(first_bad.min())
+    j, worst = _first_unreachable(d, z, radii, th)
     if j >= len(radii):
         return float(rmax)
     # refine between the last good and first bad radius along the limiting directions
     lo, hi = radii[j - 1], radii[j]
-    worst = th[first_bad == j]
     while hi - lo > 1e-6:
         mid = (lo + hi) / 2
         pts = np.column_stack([mid * np.cos(worst), mid * np.sin(worst), np.full(len(worst), z)])
         lo, hi = (mid, hi) if ik_many(d, pts)[1].all() else (lo, mid)
     return float(lo)
+
+
+def _first_unreachable(d: Delta, z: float, radii: np.ndarray, th: np.ndarray,
+                       chunk: int = 64) -> tuple[int, np.ndarray]:
+    """The first radius index at which some direction ``th`` is unreachable at height z
+    (len(radii) if none is), and the directions unreachable there. Radii are tried outward
+    a chunk at a time, so the ones beyond the first failure are never solved."""
+    for start in range(0, len(radii), chunk):
+        r = radii[start:start + chunk]
+        R, T = np.meshgrid(r, th)
+        P = np.column_stack([(R * np.cos(T)).ravel(), (R * np.sin(T)).ravel(), np.full(R.size, z)])
+        ok = ik_many(d, P)[1].reshape(R.shape)
+        if not ok.all():
+            first_bad = np.where(ok.all(axis=1), len(r), np.argmin(ok, axis=1))
+            k = int(first_bad.min())
+            return start + k, th[first_bad == k]
+    return len(radii), th[:0]
 
 
 def z_range(d: Delta) -> tuple[float, float]:
