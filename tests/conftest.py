@@ -86,4 +86,3 @@ def sim_build(name: str, root, collision: str = "construct", cache=None):
 @pytest.fixture(scope="session")
 def sim_root(tmp_path_factory):
     return tmp_path_factory.mktemp("sim")
-

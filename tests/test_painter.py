@@ -58,6 +58,7 @@ def test_a_ctrl_c_while_waiting_leaves_no_stale_answer(tmp_path, coupon_parts):
     interrupted one's answer, and the interrupted one is no longer being written."""
     parts, params = coupon_parts
     job = painter.Drawing(parts, params, tmp_path / "a.png", "c", tmp_path / "cold-cache")
+    drawing_pid = painter.helper_pid()
     signal.setitimer(signal.ITIMER_REAL, 0.05)
     old = signal.signal(signal.SIGALRM, signal.default_int_handler)
     try:
@@ -65,8 +66,9 @@ def test_a_ctrl_c_while_waiting_leaves_no_stale_answer(tmp_path, coupon_parts):
             job.join()
     finally:
         signal.signal(signal.SIGALRM, old)
+    assert not os.path.exists(f"/proc/{drawing_pid}")  # its helper was stopped (and reaped), not left drawing
     time.sleep(0.5)
-    assert not (tmp_path / "a.png").exists()  # its helper was stopped, not left drawing
+    assert not (tmp_path / "a.png").exists()
     assert painter.Drawing(parts, params, tmp_path / "b.png", "c", tmp_path / "c").join() == []
     write_preview(parts, params, tmp_path / "here.png", "c", tmp_path / "c2")
     assert (tmp_path / "b.png").read_bytes() == (tmp_path / "here.png").read_bytes()
