@@ -57,3 +57,25 @@ def test_fits_the_printer_and_lies_flat(name, part):
     assert lo[2] == pytest.approx(0.0, abs=1e-6)
     on_bed = (np.abs(tm.triangles_center[:, 2]) < 1e-6) & (tm.face_normals[:, 2] < -0.999)
     assert tm.area_faces[on_bed].sum() > 20.0, "a part must rest on a face, not an edge or a point"
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_same_mesh_in_any_order_gives_the_same_arrays_and_bytes(seed):
+    """A kernel free to order vertices and triangles differently from run to run (as
+    parallel booleans are) cannot change what is written."""
+    from manifold3d import Manifold
+
+    from dashcad.geometry.solid import arrays, canonical_order
+    solid = Manifold.cylinder(20.0, 6.0, 6.0, 24) - Manifold.cube((4.0, 4.0, 30.0)).translate((-2.0, -2.0, -5.0))
+    v, f = arrays(solid)
+    rng = np.random.default_rng(seed)
+    perm = rng.permutation(len(v))  # new vertex i is old vertex perm[i]
+    inverse = np.argsort(perm)
+    f2 = inverse[f][rng.permutation(len(f))]
+    f2 = np.roll(f2, int(rng.integers(3)), axis=1)  # same winding, another first corner
+    v2, f3 = canonical_order(v[perm], f2)
+    assert np.array_equal(v2, v) and np.array_equal(f3, f)
+    assert stl_bytes(v2, f3) == stl_bytes(v, f)
+    assert len(np.unique(np.sort(f, axis=1), axis=0)) == len(f) == solid.num_tri()
+    assert trimesh.Trimesh(v, f, process=False).is_winding_consistent
+    assert np.isclose(trimesh.Trimesh(v, f, process=False).volume, solid.volume())

@@ -52,6 +52,7 @@ from dashcad.faults import checkpoint
 from dashcad.geometry.cover import Cover
 from dashcad.geometry.deviation import Fit, fit, solid64
 from dashcad.geometry.identity import canonical_hash
+from dashcad.geometry.solid import canonical_order
 
 FORMAT = 2  # bump when what is cached changes (2: entries carry a format record and a checksum)
 KIND = "coacd"
@@ -114,7 +115,7 @@ def cache_key(job: Job, settings: dict, max_hulls: int) -> str:
 def convex_hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The convex hull of points, as (vertices, faces)."""
     m = Manifold.hull_points(np.ascontiguousarray(vertices, dtype=float)).to_mesh64()
-    return np.asarray(m.vert_properties[:, :3], dtype=np.float64), np.asarray(m.tri_verts, dtype=np.int64)
+    return canonical_order(m.vert_properties[:, :3], m.tri_verts)
 
 
 def mesh_volume(v, f) -> float:

@@ -32,16 +32,33 @@ _ARRAYS: OrderedDict[int, tuple[Manifold, tuple[np.ndarray, np.ndarray]]] = Orde
 ARRAYS_KEPT = 64
 
 
+def canonical_order(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The same mesh with vertices sorted by (x, y, z), each triangle turned (winding kept)
+    to start at its smallest vertex, and triangles sorted. Equal meshes then give equal
+    arrays whatever order the kernel produced them in (manifold3d's parallel booleans may
+    order ties differently from run to run), so the bytes written from them are equal."""
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    order = np.lexsort((v[:, 2], v[:, 1], v[:, 0]))
+    rank = np.empty(len(v), dtype=np.int64)
+    rank[order] = np.arange(len(v))
+    f = rank[f]
+    start = np.argmin(f, axis=1)
+    f = np.take_along_axis(f, (start[:, None] + np.arange(3)[None, :]) % 3, axis=1)
+    f = f[np.lexsort((f[:, 2], f[:, 1], f[:, 0]))]
+    return v[order], f
+
+
 def arrays(solid: Manifold) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices float64 (n, 3), faces int64 (m, 3)), read-only. The last few solids'
-    arrays are kept, so a part's mesh is extracted once however many writers ask."""
+    """(vertices float64 (n, 3), faces int64 (m, 3)) in :func:`canonical_order`, read-only.
+    The last few solids' arrays are kept, so a part's mesh is extracted once however many
+    writers ask."""
     kept = _ARRAYS.get(id(solid))
     if kept is not None and kept[0] is solid:
         _ARRAYS.move_to_end(id(solid))
         return kept[1]
     mesh = solid.to_mesh64()
-    v = np.asarray(mesh.vert_properties[:, :3], dtype=np.float64)
-    f = np.asarray(mesh.tri_verts, dtype=np.int64)
+    v, f = canonical_order(mesh.vert_properties[:, :3], mesh.tri_verts)
     v.flags.writeable = f.flags.writeable = False
     _ARRAYS[id(solid)] = (solid, (v, f))
     if len(_ARRAYS) > ARRAYS_KEPT:
