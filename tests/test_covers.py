@@ -81,7 +81,8 @@ def test_point_triangle_distance_large_problems_match_brute_force():
     tris = rng.random((700, 3, 3)) * 20.0
     pts = rng.random((900, 3)) * 24.0 - 2.0
     assert len(pts) * len(tris) > BRUTE_FORCE_PAIRS
-    brute = np.concatenate([point_triangle_distance(pts[i:i + 100], tris) for i in range(0, len(pts), 100)])
+    step = BRUTE_FORCE_PAIRS // len(tris)  # chunks small enough for the brute-force path
+    brute = np.concatenate([point_triangle_distance(pts[i:i + step], tris) for i in range(0, len(pts), step)])
     assert point_triangle_distance(pts, tris) == pytest.approx(brute, abs=1e-9)
 
 

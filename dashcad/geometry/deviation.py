@@ -18,7 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from manifold3d import Manifold, Mesh64, OpType
 
-BRUTE_FORCE_PAIRS = 1 << 18  # up to this many point-triangle pairs: brute force, no spatial index
+from dashcad.geometry.solid import canonical_order
+
+BRUTE_FORCE_PAIRS = 1 << 16  # up to this many point-triangle pairs: brute force, no spatial index
 SLIVER_MM = 1e-4  # a difference region thinner than this on average is rounding (float32 meshes), not shape
 EXACT = 1e-9  # of the solid's volume: a union this close to it has nothing outside it
 
@@ -92,9 +94,9 @@ def region_deviation(region: Manifold, src: int, dst: Manifold, spacing_mm: floa
     if region.is_empty() or region.volume() <= SLIVER_MM * region.surface_area() / 2:
         return 0.0, 0  # nothing, or rounding slivers where the surfaces coincide
     mesh = region.to_mesh64()
-    v = np.asarray(mesh.vert_properties[:, :3], dtype=np.float64)
-    f = np.asarray(mesh.tri_verts, dtype=np.int64)
-    owner = triangle_owners(mesh, len(f))
+    # in canonical order, so the seeded samples do not depend on the kernel's triangle order
+    v, f, owner = canonical_order(mesh.vert_properties[:, :3], mesh.tri_verts,
+                                  triangle_owners(mesh, len(mesh.tri_verts)))
     a, b = f[owner == src], f[owner == dst.original_id()]
     if len(a) == 0:
         return 0.0, 0

@@ -32,11 +32,12 @@ _ARRAYS: OrderedDict[int, tuple[Manifold, tuple[np.ndarray, np.ndarray]]] = Orde
 ARRAYS_KEPT = 64
 
 
-def canonical_order(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def canonical_order(vertices: np.ndarray, faces: np.ndarray, *per_face: np.ndarray) -> tuple[np.ndarray, ...]:
     """The same mesh with vertices sorted by (x, y, z), each triangle turned (winding kept)
-    to start at its smallest vertex, and triangles sorted. Equal meshes then give equal
-    arrays whatever order the kernel produced them in (manifold3d's parallel booleans may
-    order ties differently from run to run), so the bytes written from them are equal."""
+    to start at its smallest vertex, and triangles sorted (``per_face`` arrays follow
+    their triangles). Equal meshes then give equal arrays whatever order the kernel
+    produced them in (manifold3d's parallel booleans may order ties differently from run
+    to run), so the bytes written from them are equal."""
     v = np.asarray(vertices, dtype=np.float64)
     f = np.asarray(faces, dtype=np.int64)
     order = np.lexsort((v[:, 2], v[:, 1], v[:, 0]))
@@ -45,8 +46,8 @@ def canonical_order(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray
     f = rank[f]
     start = np.argmin(f, axis=1)
     f = np.take_along_axis(f, (start[:, None] + np.arange(3)[None, :]) % 3, axis=1)
-    f = f[np.lexsort((f[:, 2], f[:, 1], f[:, 0]))]
-    return v[order], f
+    by = np.lexsort((f[:, 2], f[:, 1], f[:, 0]))
+    return (v[order], f[by], *(np.asarray(x)[by] for x in per_face))
 
 
 def arrays(solid: Manifold) -> tuple[np.ndarray, np.ndarray]:

@@ -35,10 +35,11 @@ def _cross_matrices(axis) -> tuple[np.ndarray, np.ndarray]:
     return K, K @ K
 
 
-def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarray:
-    """Positions (n, 3) in the root frame, mm, of ``point_mm`` (in ``link``'s frame) for
-    joint samples ``q_rad`` (n, len(chain)) ordered root to tip. Hinge joints only. Each
-    joint's rotation is applied as R + sin q (R K) + (1 - cos q) (R K^2): 2-D products only."""
+def fk_frames(model: Model, link: str, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``link``'s frames in the root frame for joint samples ``q_rad`` (n, len(chain))
+    ordered root to tip: rotations (n, 3, 3) and origins (n, 3) in mm, so a point x of the
+    link is at R x + p. Hinge joints only. Each joint's rotation is applied as
+    R + sin q (R K) + (1 - cos q) (R K^2): 2-D products only."""
     chain = chain_to(model, link)
     q = np.atleast_2d(np.asarray(q_rad, dtype=float))
     n = q.shape[0]
@@ -52,6 +53,13 @@ def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarra
             K, K2 = _cross_matrices(lk.joint.axis)
             s, c = np.sin(q[:, i])[:, None, None], np.cos(q[:, i])[:, None, None]
             R = R + s * _times(R, K) + (1 - c) * _times(R, K2)
+    return R, p
+
+
+def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarray:
+    """Positions (n, 3) in the root frame, mm, of ``point_mm`` (in ``link``'s frame) for
+    joint samples ``q_rad`` (n, len(chain)) ordered root to tip (see :func:`fk_frames`)."""
+    R, p = fk_frames(model, link, q_rad)
     return p + _times(R, np.asarray(point_mm, dtype=float))
 
 

@@ -325,7 +325,7 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
                   T_world_root=T_world, timestep_s=p.sim.timestep_s, solver="Newton", transmission=transmission,
                   command_map=cm, sim_command_map=sim_command_map(p, lay.finger, specs, sv, cm),
                   groups=ALL_FINGERS, group_symbol="f")
-    statics = {fid: finger_statics(p, lay.finger, specs, ranges, sv) for fid in ALL_FINGERS}
+    statics = dict.fromkeys(ALL_FINGERS, finger_statics(p, lay.finger, specs, ranges, sv))  # four identical fingers
     T_ls = T_link_segment(lay, "distal")
     pieces = [frames.apply(T_ls, pc.points) for pc in finger_part.link_cover(lay.finger, "distal").pieces]
     found = poses.find_poses(model, statics, thumb_position(p), pieces)

@@ -32,7 +32,7 @@ import manifold3d
 import numpy as np
 
 from dashcad.errors import DashcadError
-from dashcad.model.chain import fk_points
+from dashcad.model.chain import fk_frames, fk_points
 
 POSES = ("home", "curl", "fist", "spread", "pinch")
 FAMS = ("mcp_side", "mcp_fwd", "pip", "dip")
@@ -206,8 +206,8 @@ def _thumb_onto(model, statics: dict[str, FingerStatics], x: dict) -> np.ndarray
 
 def _distal_pose(model, finger: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotation and origin of a finger's distal link in the palm frame at joints q."""
-    pts = np.array([fk_points(model, f"{finger}_distal", e, q[None])[0] for e in np.vstack([np.zeros(3), np.eye(3)])])
-    return (pts[1:] - pts[0]).T, pts[0]
+    R, o = fk_frames(model, f"{finger}_distal", q[None])
+    return R[0], o[0]
 
 
 def _overlap(a: list[tuple[np.ndarray, np.ndarray]], b: list[tuple[np.ndarray, np.ndarray]],
