@@ -28,12 +28,15 @@ def test_designs_built_in_any_order_match_fresh_builds(tmp_path, monkeypatch):
     # p47 shares v7's distal link and rigid parts; wide shares its fingers
     (tmp_path / "p47.yaml").write_text("schema_version: 1\nextends: v7\nfinger: {proximal_length_mm: 47}\n")
     (tmp_path / "wide.yaml").write_text("schema_version: 1\nextends: v7\npalm: {width_mm: 96}\n")
-    names = ["v7", str(tmp_path / "p47.yaml"), "v7-wedge", str(tmp_path / "wide.yaml")]
+    # tip changes only what the palm does not read (its fingertip and a crease): the palm is shared
+    (tmp_path / "tip.yaml").write_text("schema_version: 1\nextends: v7\n"
+                                       "finger: {fingertip: {thickness_mm: 10.0}, dip_crease: {width_mm: 11.0}}\n")
+    names = ["v7", str(tmp_path / "p47.yaml"), "v7-wedge", str(tmp_path / "wide.yaml"), str(tmp_path / "tip.yaml")]
     designs = [load_design(n, PARAMS) for n in names]
     monkeypatch.setenv("DASHCAD_MEMO", "0")
     fresh = [digests(d) for d in designs]
     monkeypatch.setenv("DASHCAD_MEMO", "1")
     memo.clear()
-    for i in (0, 1, 2, 3, 1, 0):
+    for i in (0, 1, 2, 3, 4, 1, 0):
         assert digests(designs[i]) == fresh[i], designs[i].name
     assert memo.SOLIDS.stats.hits > 0 and memo.SHARED.stats.hits > 0

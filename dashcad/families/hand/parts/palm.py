@@ -61,8 +61,16 @@ def palm_cover(p: HandParams, lay: PalmLayout) -> Cover:
                                                                                      bosses(p, lay), strict=True)])
 
 
-@memoised(lambda p, lay, cavities=True: (exact_key((p.palm, p.finger, lay.T_palm_finger, lay.passages, lay.bolts)),
-                                         cavities))
+def palm_inputs(p: HandParams, lay: PalmLayout, cavities: bool = True) -> tuple:
+    """Everything :func:`palm` reads: the palm's parameters, the finger section its
+    sockets take (not the phalanges or the fingertip), the sockets' frames, the passages
+    and the screws."""
+    f = p.finger
+    return (exact_key((p.palm, f.width_mm, f.thickness_mm, f.corner_radius_mm, f.base_height_mm,
+                       lay.T_palm_finger, lay.passages, lay.bolts)), cavities)
+
+
+@memoised(palm_inputs)
 def palm(p: HandParams, lay: PalmLayout, cavities: bool = True) -> Manifold:
     pa = p.palm
     body = union([block(p)] + bosses(p, lay))
