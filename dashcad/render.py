@@ -104,6 +104,13 @@ def fit_camera(points: np.ndarray, azimuth: float, elevation: float, fovy_deg: f
     return c, max(dist * margin, 1e-6)
 
 
+def hull_vertices(points: np.ndarray) -> np.ndarray:
+    """The points on their convex hull (those that can be extreme in any direction)."""
+    from manifold3d import Manifold
+    p = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
+    return np.asarray(Manifold.hull_points(p).to_mesh64().vert_properties[:, :3], dtype=float)
+
+
 def _rows_times(p: np.ndarray, M: np.ndarray) -> np.ndarray:
     """p @ M for many rows of 3 (einsum: no BLAS thread pool to wake for a 3 x 3 product)."""
     return np.einsum("ij,jk->ik", p, M)
@@ -356,10 +363,12 @@ def _surface_samples(model: Model, qpos_deg, n: int = 20000) -> tuple[np.ndarray
 
 
 def visible_counts(points: np.ndarray, labels: np.ndarray, azimuth: float, elevation: float,
-                   n_labels: int, size: int = 64, fovy_deg: float = 45.0) -> np.ndarray:
+                   n_labels: int, size: int = 64, fovy_deg: float = 45.0,
+                   extremes: np.ndarray | None = None) -> np.ndarray:
     """How many cells of a size x size picture each label wins, seen from these angles:
-    the nearest point in each cell wins it (a z-buffer of points)."""
-    lookat, dist = fit_camera(points, azimuth, elevation, fovy_deg)
+    the nearest point in each cell wins it (a z-buffer of points). The camera is fitted to
+    ``extremes`` (the points' convex hull vertices, which decide the fit) when given."""
+    lookat, dist = fit_camera(points if extremes is None else extremes, azimuth, elevation, fovy_deg)
     d = eye_direction(azimuth, elevation)
     up = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.999 else np.array([0.0, 1.0, 0.0])
     right = np.cross(up, d)
@@ -389,9 +398,10 @@ def choose_view(model: Model, qpos_deg: dict[str, float] | None = None) -> tuple
     if not model.groups:
         return DEFAULT_VIEW
     pts, gid = _surface_samples(model, qpos_deg)
+    extremes = hull_vertices(pts)  # a camera's fit is a maximum of linear functions: decided on the hull
     best, best_score = DEFAULT_VIEW, -np.inf
     for az, el in CANDIDATE_VIEWS:
-        score = float(np.sum(np.log1p(visible_counts(pts, gid, az, el, len(model.groups)))))
+        score = float(np.sum(np.log1p(visible_counts(pts, gid, az, el, len(model.groups), extremes=extremes))))
         if score > best_score + 1e-9:
             best, best_score = (az % 360.0, el), score
     return best

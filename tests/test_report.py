@@ -461,3 +461,16 @@ def test_a_broken_page_is_caught(browser, built, tmp_path):
     browser.goto(bad)
     with pytest.raises(AssertionError, match="console errors"):
         browser.wait("document.body.dataset.ready === '1'", 10)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_camera_fitted_to_the_hull_vertices_is_fitted_to_every_point(seed):
+    """The view chooser fits its cameras to the samples' convex hull only: the fit is a
+    maximum of linear functions of the points, so it must come out the same."""
+    from dashcad.render import CANDIDATE_VIEWS, fit_camera, hull_vertices
+    pts = np.random.default_rng(seed).normal(size=(3000, 3)) * (60.0, 20.0, 90.0)
+    ext = hull_vertices(pts)
+    assert len(ext) < len(pts) / 5
+    for az, el in CANDIDATE_VIEWS:
+        (c1, d1), (c2, d2) = fit_camera(pts, az, el), fit_camera(ext, az, el)
+        assert np.allclose(c1, c2, atol=1e-9) and d1 == pytest.approx(d2, abs=1e-9)
