@@ -123,14 +123,27 @@ def view_settings(model, azimuth: float, elevation: float) -> dict:
 # --- parameters ---------------------------------------------------------------------------------
 
 def parent_design(design):
-    """The design ``design`` extends (validated as the same family), or None."""
+    """The design ``design`` extends (validated as the same family), or None. Kept per
+    process while the files it resolves from are unchanged (a rebuild under ``--watch``
+    does not load it again)."""
     chain = design.resolved.chain
     if len(chain) < 2:
         return None
     try:
-        return load_design(chain[-2], design.path.parent, {design.family.name: design.family})
-    except DashcadError:
+        key = (str(design.path.parent), design.family.name) + tuple((str(f), Path(f).read_bytes()) for f in chain[:-1])
+    except OSError:
         return None
+    if key not in _PARENTS:
+        try:
+            parent = load_design(chain[-2], design.path.parent, {design.family.name: design.family})
+        except DashcadError:
+            parent = None
+        _PARENTS.clear()  # the last one only: a watch session edits one design
+        _PARENTS[key] = parent
+    return _PARENTS[key]
+
+
+_PARENTS: dict[tuple, object] = {}
 
 
 def _comment(text: str, line: int | None) -> str:
