@@ -210,20 +210,50 @@ def _distal_pose(model, finger: str, q: np.ndarray) -> tuple[np.ndarray, np.ndar
     return R[0], o[0]
 
 
-def _overlap(a: list[tuple[np.ndarray, np.ndarray]], b: list[tuple[np.ndarray, np.ndarray]],
-             tol_mm: float = 0.05) -> bool:
-    """Whether a vertex of one set of convex pieces (vertices, face planes) lies inside a
-    piece of the other (deeper than ``tol_mm`` behind every face plane of the piece)."""
-    if not a or not b:
+@dataclass(frozen=True)
+class Placed:
+    """Convex pieces in one frame: their vertices stacked, and each piece's face planes
+    (n . x + c <= 0 inside) and box (grown by the overlap tolerance)."""
+
+    points: np.ndarray  # (n, 3)
+    planes: tuple[np.ndarray, ...]
+    lo: np.ndarray  # (pieces, 3)
+    hi: np.ndarray
+
+    @classmethod
+    def of(cls, pieces: list[tuple[np.ndarray, np.ndarray]], tol_mm: float = 0.05) -> Placed:
+        if not pieces:
+            return cls(np.zeros((0, 3)), (), np.zeros((0, 3)), np.zeros((0, 3)))
+        return cls(np.vstack([v for v, _ in pieces]), tuple(eq for _, eq in pieces),
+                   np.array([v.min(axis=0) for v, _ in pieces]) - tol_mm,
+                   np.array([v.max(axis=0) for v, _ in pieces]) + tol_mm)
+
+
+def _overlap(a: Placed, b: Placed, tol_mm: float = 0.05) -> bool:
+    """Whether a vertex of one set of convex pieces lies inside a piece of the other
+    (deeper than ``tol_mm`` behind every face plane of the piece)."""
+    if not a.planes or not b.planes:
         return False
     for src, dst in ((a, b), (b, a)):
-        pts = np.vstack([v for v, _ in src])
-        for box_pts, eq in dst:
-            lo, hi = box_pts.min(axis=0) - tol_mm, box_pts.max(axis=0) + tol_mm
-            near = pts[((pts > lo) & (pts < hi)).all(axis=1)]  # only vertices within the piece's box
-            if len(near) and ((near @ eq[:, :3].T + eq[:, 3]) < -tol_mm).all(axis=1).any():
+        pts = src.points
+        near = ((pts[:, None, :] > dst.lo[None]) & (pts[:, None, :] < dst.hi[None])).all(axis=2)  # (points, pieces)
+        for k in np.flatnonzero(near.any(axis=0)):  # only pieces with vertices within their box
+            if _any_inside(pts[near[:, k]], dst.planes[k], tol_mm):
                 return True
     return False
+
+
+def _any_inside(pts: np.ndarray, eq: np.ndarray, tol_mm: float, chunk: int = 32) -> bool:
+    """Whether a point lies deeper than ``tol_mm`` behind every plane: planes a chunk at a
+    time, keeping only the points still behind all so far. Each chunk takes every m-th
+    plane, so it faces all ways round the piece and a point outside leaves at the first."""
+    m = -(-len(eq) // chunk)
+    for k in range(m):
+        e = eq[k::m]
+        pts = pts[((pts @ e[:, :3].T + e[:, 3]) < -tol_mm).all(axis=1)]
+        if not len(pts):
+            return False
+    return True
 
 
 def hull_planes(pts: np.ndarray) -> np.ndarray:
@@ -252,14 +282,14 @@ def _short_of_contact(model, statics: dict[str, FingerStatics], pieces: list[np.
             out.append((v @ R.T + o, np.column_stack([n, eq[:, 3] - n @ o])))
         return out
 
-    fixed = [pc for f in others for pc in placed(f, coords[f])]
+    fixed = Placed.of([pc for f in others for pc in placed(f, coords[f])])
     x = np.asarray(coords["th"], dtype=float)
-    if not _overlap(placed("th", x), fixed):
+    if not _overlap(Placed.of(placed("th", x)), fixed):
         return x
     lo, hi = 0.0, 1.0
     for _ in range(16):
         mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if _overlap(placed("th", mid * x), fixed) else (mid, hi)
+        lo, hi = (lo, mid) if _overlap(Placed.of(placed("th", mid * x)), fixed) else (mid, hi)
     return lo * x
 
 
