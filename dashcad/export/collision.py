@@ -346,7 +346,8 @@ class Pending:
             r = results[job.name]
             if r.fit is None:
                 r.fit = self._fits.get(job, [v for v, _ in r.hulls], self._sampling,
-                                       lambda r=r, job=job: measure(r.hulls, job, *self._sampling))
+                                       lambda r=r, job=job: measure(r.hulls, job, *self._sampling,
+                                                                    contains=r.method in ("hull", "convex")))
             r.excess_pct = r.fit.excess_pct
             if job.name in self._notes:
                 r.note = "; ".join(n for n in (self._notes[job.name], r.note) if n)
@@ -391,10 +392,11 @@ class Combined:
         return out
 
 
-def measure(hulls, job: Job, spacing_mm: float = 0.2, max_samples: int = 1500) -> Fit:
-    """The hulls against the job's envelope."""
+def measure(hulls, job: Job, spacing_mm: float = 0.2, max_samples: int = 1500, contains: bool = False) -> Fit:
+    """The hulls against the job's envelope (``contains``: a hull of the envelope's own
+    vertices, which holds all of it)."""
     solids = [Manifold.hull_points(np.ascontiguousarray(v, dtype=float)) for v, _ in hulls]
-    return fit(solids, solid64(job.vertices, job.faces), spacing_mm, max_samples)
+    return fit(solids, solid64(job.vertices, job.faces), spacing_mm, max_samples, contains)
 
 
 def sampling(covers_cfg) -> tuple[float, int]:

@@ -62,14 +62,17 @@ class Fit:
                 "inward_deviation_mm": r(self.inward_mm)}
 
 
-def fit(hulls: list[Manifold], solid: Manifold, spacing_mm: float = 0.2, max_samples: int = 1500) -> Fit:
+def fit(hulls: list[Manifold], solid: Manifold, spacing_mm: float = 0.2, max_samples: int = 1500,
+        contains: bool = False) -> Fit:
     """Measure ``hulls`` (convex solids) against ``solid``. One split gives the solid's
     part inside and outside the union; the union's part outside the solid is built only
-    when the volumes say there is one."""
+    when the volumes say there is one. ``contains``: the hulls hold the solid by
+    construction (the convex hull of its own vertices), so nothing of it lies outside
+    them and the split is skipped."""
     s = solid.as_original()
     u = Manifold.batch_boolean(list(hulls), OpType.Add).as_original()
     vs, vu = s.volume(), u.volume()
-    inside, missing = s.split(u)
+    inside, missing = (s, Manifold()) if contains else s.split(u)
     out_vol = max(0.0, vu - inside.volume())
     outside = u - s if out_vol > EXACT * vs else Manifold()
     args = (spacing_mm, max_samples)
