@@ -10,6 +10,7 @@ from conftest import PARAMS
 
 from dashcad.families import load_design
 from dashcad.geometry import memo
+from dashcad.geometry.identity import solid_hash
 from dashcad.geometry.solid import arrays
 
 
@@ -40,3 +41,20 @@ def test_designs_built_in_any_order_match_fresh_builds(tmp_path, monkeypatch):
     for i in (0, 1, 2, 3, 4, 1, 0):
         assert digests(designs[i]) == fresh[i], designs[i].name
     assert memo.SOLIDS.stats.hits > 0 and memo.SHARED.stats.hits > 0
+
+
+def test_a_fingertip_change_reuses_the_palm_and_a_finger_section_change_does_not(tmp_path):
+    """The palm's memo key names what the palm reads: a change of the fingertip or a
+    crease gets the very same palm solid back, a wider finger (wider sockets) a new one."""
+    (tmp_path / "tip.yaml").write_text("schema_version: 1\nextends: v7\n"
+                                       "finger: {fingertip: {thickness_mm: 10.0}, dip_crease: {width_mm: 11.0}}\n")
+    (tmp_path / "wider.yaml").write_text("schema_version: 1\nextends: v7\nfinger: {width_mm: 17.0}\n")
+    memo.clear()
+
+    def palm_of(name):
+        d = load_design(name, PARAMS)
+        return d.family.session(d).parts()["palm"].solid
+    v7 = palm_of("v7")
+    assert palm_of(str(tmp_path / "tip.yaml")) is v7
+    wider = palm_of(str(tmp_path / "wider.yaml"))
+    assert wider is not v7 and solid_hash(wider) != solid_hash(v7)

@@ -126,3 +126,30 @@ def test_pattern_search_finds_a_box_constrained_minimum():
         return ((x - centre) ** 2 * np.array([1.0, 4.0, 9.0])).sum(axis=1)
     x, f = poses.pattern_search(cost, np.array([0.9, 0.9, 0.1]), (hi - lo) / 8, lo, hi, tol=1e-9)
     assert np.allclose(x, [0.3, -1.0, 0.7], atol=1e-6) and f == pytest.approx(4.0, abs=1e-9)
+
+
+def test_pieces_overlap_only_past_the_tolerance_and_through_every_plane():
+    """A spike against a many-faced convex piece (more planes than one chunk): they
+    overlap when the spike's tip is 0.1 mm inside, not when it is 0.1 mm outside or only
+    0.01 mm in (the tolerance is 0.05 mm); nothing overlaps an empty set."""
+    from manifold3d import Manifold
+
+    from dashcad.families.hand.poses import Placed, hull_planes, pieces_overlap
+    ball = np.asarray(Manifold.sphere(10.0, 48).to_mesh().vert_properties)[:, :3].astype(float)
+    planes = hull_planes(ball)
+    assert len(planes) > 100
+    k = int(np.argmax(planes[:, 3]))  # the face plane nearest the centre
+    n, inner = planes[k, :3], -float(planes[k, 3])
+    t1 = np.cross(n, [0.0, 0.0, 1.0] if abs(n[2]) < 0.9 else [1.0, 0.0, 0.0])
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+
+    def spike(depth):  # a tetrahedron pointing at that face, its tip `depth` behind it
+        tip = n * (inner - depth)
+        pts = np.array([tip, tip + 3 * n + t1, tip + 3 * n + t2, tip + 3 * n - t1 - t2])
+        return Placed.of([(pts, hull_planes(pts))])
+    ball_set = Placed.of([(ball, planes)])
+    assert pieces_overlap(spike(0.1), ball_set) and pieces_overlap(ball_set, spike(0.1))
+    assert not pieces_overlap(spike(-0.1), ball_set)
+    assert not pieces_overlap(spike(0.01), ball_set)
+    assert not pieces_overlap(Placed.of([]), ball_set)

@@ -474,3 +474,20 @@ def test_a_camera_fitted_to_the_hull_vertices_is_fitted_to_every_point(seed):
     for az, el in CANDIDATE_VIEWS:
         (c1, d1), (c2, d2) = fit_camera(pts, az, el), fit_camera(ext, az, el)
         assert np.allclose(c1, c2, atol=1e-9) and d1 == pytest.approx(d2, abs=1e-9)
+
+
+def test_the_parameters_table_follows_an_edited_parent(tmp_path):
+    """The parent a report compares against is kept between rebuilds only while the files
+    it was resolved from are unchanged: an edit of the parent shows at once."""
+    from dashcad.families import load_design
+    from dashcad.report.build_report import parameters_section
+    parent, child = tmp_path / "parent.yaml", tmp_path / "child.yaml"
+    parent.write_text(f"schema_version: 1\nextends: {PARAMS / 'v7.yaml'}\npalm: {{width_mm: 90}}\n")
+    child.write_text("schema_version: 1\nextends: parent\npalm: {height_mm: 76}\n")
+    first = parameters_section(load_design(child, PARAMS))
+    assert "palm.height_mm" in first and "palm.width_mm" not in first
+    parent.write_text(f"schema_version: 1\nextends: {PARAMS / 'v7.yaml'}\npalm: {{width_mm: 94}}\n")
+    again = parameters_section(load_design(child, PARAMS))
+    assert "palm.height_mm" in again and "palm.width_mm" not in again  # a stale parent would say 90 -> 94
+    child.write_text("schema_version: 1\nextends: parent\npalm: {height_mm: 76, width_mm: 96}\n")
+    assert "palm.width_mm" in parameters_section(load_design(child, PARAMS))

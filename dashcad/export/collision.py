@@ -54,7 +54,8 @@ from dashcad.geometry.deviation import Fit, fit, solid64
 from dashcad.geometry.identity import canonical_hash
 from dashcad.geometry.solid import canonical_order
 
-FORMAT = 2  # bump when what is cached changes (2: entries carry a format record and a checksum)
+FORMAT = 3  # bump when what is cached changes (2: entries carry a format record and a checksum;
+#             3: decomposed from meshes in canonical order, which CoACD's output depends on)
 KIND = "coacd"
 TEMP_PREFIX = "dashcad-coacd-"
 
@@ -170,7 +171,7 @@ def hulls_of(arrays: dict[str, np.ndarray]) -> list[tuple[np.ndarray, np.ndarray
             raise cachefile.Damaged(f"hull {i} has face indices out of range")
         if not mesh_volume(v, f) > 0:
             raise cachefile.Damaged(f"hull {i} encloses no volume")
-    return hulls
+    return [canonical_order(v, f) for v, f in hulls]  # as every other mesh: fresh and cached alike
 
 
 def save_entry(path: Path, key: str, hulls) -> None:

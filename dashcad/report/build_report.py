@@ -124,26 +124,33 @@ def view_settings(model, azimuth: float, elevation: float) -> dict:
 
 def parent_design(design):
     """The design ``design`` extends (validated as the same family), or None. Kept per
-    process while the files it resolves from are unchanged (a rebuild under ``--watch``
-    does not load it again)."""
+    process while every file the parent was resolved from is unchanged (a rebuild under
+    ``--watch`` does not load it again)."""
     chain = design.resolved.chain
     if len(chain) < 2:
         return None
+    key = (str(chain[-2]), str(design.path.parent), design.family.name)
+    kept = _PARENTS.get(key)
+    if kept is not None and kept[2] is not None and _contents(kept[1]) == kept[2]:
+        return kept[0]
     try:
-        key = (str(design.path.parent), design.family.name) + tuple((str(f), Path(f).read_bytes()) for f in chain[:-1])
+        parent = load_design(chain[-2], design.path.parent, {design.family.name: design.family})
+    except DashcadError:
+        return None
+    files = tuple(parent.resolved.chain)
+    _PARENTS.clear()  # the last one only: a watch session edits one design
+    _PARENTS[key] = (parent, files, _contents(files))
+    return parent
+
+
+def _contents(files) -> tuple | None:
+    try:
+        return tuple(Path(f).read_bytes() for f in files)
     except OSError:
         return None
-    if key not in _PARENTS:
-        try:
-            parent = load_design(chain[-2], design.path.parent, {design.family.name: design.family})
-        except DashcadError:
-            parent = None
-        _PARENTS.clear()  # the last one only: a watch session edits one design
-        _PARENTS[key] = parent
-    return _PARENTS[key]
 
 
-_PARENTS: dict[tuple, object] = {}
+_PARENTS: dict[tuple, tuple] = {}
 
 
 def _comment(text: str, line: int | None) -> str:

@@ -213,32 +213,33 @@ def _distal_pose(model, finger: str, q: np.ndarray) -> tuple[np.ndarray, np.ndar
 @dataclass(frozen=True)
 class Placed:
     """Convex pieces in one frame: their vertices stacked, and each piece's face planes
-    (n . x + c <= 0 inside) and box (grown by the overlap tolerance)."""
+    (n . x + c <= 0 inside) and box, grown by the depth that counts as overlap."""
 
     points: np.ndarray  # (n, 3)
     planes: tuple[np.ndarray, ...]
     lo: np.ndarray  # (pieces, 3)
     hi: np.ndarray
+    tol_mm: float
 
     @classmethod
     def of(cls, pieces: list[tuple[np.ndarray, np.ndarray]], tol_mm: float = 0.05) -> Placed:
         if not pieces:
-            return cls(np.zeros((0, 3)), (), np.zeros((0, 3)), np.zeros((0, 3)))
+            return cls(np.zeros((0, 3)), (), np.zeros((0, 3)), np.zeros((0, 3)), tol_mm)
         return cls(np.vstack([v for v, _ in pieces]), tuple(eq for _, eq in pieces),
                    np.array([v.min(axis=0) for v, _ in pieces]) - tol_mm,
-                   np.array([v.max(axis=0) for v, _ in pieces]) + tol_mm)
+                   np.array([v.max(axis=0) for v, _ in pieces]) + tol_mm, tol_mm)
 
 
-def _overlap(a: Placed, b: Placed, tol_mm: float = 0.05) -> bool:
-    """Whether a vertex of one set of convex pieces lies inside a piece of the other
-    (deeper than ``tol_mm`` behind every face plane of the piece)."""
+def pieces_overlap(a: Placed, b: Placed) -> bool:
+    """Whether a vertex of one set of convex pieces lies inside a piece of the other,
+    deeper than that set's ``tol_mm`` behind every face plane of the piece."""
     if not a.planes or not b.planes:
         return False
     for src, dst in ((a, b), (b, a)):
         pts = src.points
         near = ((pts[:, None, :] > dst.lo[None]) & (pts[:, None, :] < dst.hi[None])).all(axis=2)  # (points, pieces)
         for k in np.flatnonzero(near.any(axis=0)):  # only pieces with vertices within their box
-            if _any_inside(pts[near[:, k]], dst.planes[k], tol_mm):
+            if _any_inside(pts[near[:, k]], dst.planes[k], dst.tol_mm):
                 return True
     return False
 
@@ -284,12 +285,12 @@ def _short_of_contact(model, statics: dict[str, FingerStatics], pieces: list[np.
 
     fixed = Placed.of([pc for f in others for pc in placed(f, coords[f])])
     x = np.asarray(coords["th"], dtype=float)
-    if not _overlap(Placed.of(placed("th", x)), fixed):
+    if not pieces_overlap(Placed.of(placed("th", x)), fixed):
         return x
     lo, hi = 0.0, 1.0
     for _ in range(16):
         mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if _overlap(Placed.of(placed("th", mid * x)), fixed) else (mid, hi)
+        lo, hi = (lo, mid) if pieces_overlap(Placed.of(placed("th", mid * x)), fixed) else (mid, hi)
     return lo * x
 
 
