@@ -132,7 +132,41 @@ def test_local_workers_and_a_dask_cluster_give_the_same_bytes(tmp_path):
         runs[name] = outputs(tmp_path / name)
         workers = {x["worker"] for x in index.read(tmp_path / name)["designs"]}
         assert name == "inline" or workers != {f"{os.uname().nodename}:{os.getpid()}"}
-    assert runs["inline"] and runs["inline"] == runs["pool"] == runs["dask"]
+    assert runs["inline"]
+    for name in ("pool", "dask"):
+        assert runs[name] == runs["inline"], differences(tmp_path / "inline", tmp_path / name,
+                                                         runs["inline"], runs[name])
+
+
+def differences(a: Path, b: Path, ha: dict, hb: dict) -> str:
+    """Which files differ and, for meshes, how: the same triangles in another order, or other
+    geometry (the largest vertex move). Both copies go to $DASHCAD_ARTEFACTS when it is set."""
+    import shutil
+
+    import numpy as np
+    import trimesh
+
+    from dashcad.geometry.identity import canonical_hash
+    lines = []
+    for rel in sorted(k for k in ha.keys() | hb.keys() if ha.get(k) != hb.get(k)):
+        fa, fb = a / "builds" / rel, b / "builds" / rel
+        what = "differs"
+        if rel.endswith(".stl") and fa.is_file() and fb.is_file():
+            ma, mb = (trimesh.load(f, process=False) for f in (fa, fb))
+            if canonical_hash(ma.vertices, ma.faces) == canonical_hash(mb.vertices, mb.faces):
+                what = "the same triangles in another order"
+            else:
+                d, _ = trimesh.proximity.ProximityQuery(mb).vertex(ma.vertices)
+                what = (f"other geometry: {len(ma.faces)} vs {len(mb.faces)} triangles, "
+                        f"vertices up to {np.max(d):.2e} apart")
+        lines.append(f"{rel}: {what}")
+        if os.environ.get("DASHCAD_ARTEFACTS"):
+            for f, tag in ((fa, a.name), (fb, b.name)):
+                if f.is_file():
+                    dest = Path(os.environ["DASHCAD_ARTEFACTS"]) / "sweep-bytes" / tag / rel
+                    dest.parent.mkdir(parents=True, exist_ok=True)
+                    shutil.copy2(f, dest)
+    return "\n".join(lines)
 
 
 def test_a_worker_that_dies_costs_only_its_design(tmp_path):
