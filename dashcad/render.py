@@ -106,9 +106,8 @@ def fit_camera(points: np.ndarray, azimuth: float, elevation: float, fovy_deg: f
 
 def hull_vertices(points: np.ndarray) -> np.ndarray:
     """The points on their convex hull (those that can be extreme in any direction)."""
-    from manifold3d import Manifold
-    p = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
-    return np.asarray(Manifold.hull_points(p).to_mesh64().vert_properties[:, :3], dtype=float)
+    from dashcad.geometry.primitives import hull
+    return np.asarray(hull(np.reshape(points, (-1, 3))).to_mesh64().vert_properties[:, :3], dtype=float)
 
 
 def _rows_times(p: np.ndarray, M: np.ndarray) -> np.ndarray:

@@ -45,13 +45,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from manifold3d import Manifold
 
 from dashcad.export import cachefile
 from dashcad.faults import checkpoint
 from dashcad.geometry.cover import Cover
 from dashcad.geometry.deviation import Fit, fit, solid64
 from dashcad.geometry.identity import canonical_hash
+from dashcad.geometry.primitives import hull
 from dashcad.geometry.solid import canonical_order
 
 FORMAT = 3  # bump when what is cached changes (2: entries carry a format record and a checksum;
@@ -115,7 +115,7 @@ def cache_key(job: Job, settings: dict, max_hulls: int) -> str:
 
 def convex_hull(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The convex hull of points, as (vertices, faces)."""
-    m = Manifold.hull_points(np.ascontiguousarray(vertices, dtype=float)).to_mesh64()
+    m = hull(vertices).to_mesh64()
     return canonical_order(m.vert_properties[:, :3], m.tri_verts)
 
 
@@ -396,7 +396,7 @@ class Combined:
 def measure(hulls, job: Job, spacing_mm: float = 0.2, max_samples: int = 1500, contains: bool = False) -> Fit:
     """The hulls against the job's envelope (``contains``: a hull of the envelope's own
     vertices, which holds all of it)."""
-    solids = [Manifold.hull_points(np.ascontiguousarray(v, dtype=float)) for v, _ in hulls]
+    solids = [hull(v) for v, _ in hulls]
     return fit(solids, solid64(job.vertices, job.faces), spacing_mm, max_samples, contains)
 
 

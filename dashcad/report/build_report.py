@@ -131,15 +131,14 @@ def parent_design(design):
         return None
     key = (str(chain[-2]), str(design.path.parent), design.family.name)
     kept = _PARENTS.get(key)
-    if kept is not None and kept[2] is not None and _contents(kept[1]) == kept[2]:
+    if kept is not None and kept[1] is not None and _contents(kept[0].resolved.chain) == kept[1]:
         return kept[0]
     try:
         parent = load_design(chain[-2], design.path.parent, {design.family.name: design.family})
     except DashcadError:
         return None
-    files = tuple(parent.resolved.chain)
     _PARENTS.clear()  # the last one only: a watch session edits one design
-    _PARENTS[key] = (parent, files, _contents(files))
+    _PARENTS[key] = (parent, _contents(parent.resolved.chain))
     return parent
 
 
