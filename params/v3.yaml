@@ -27,7 +27,7 @@ finger:
     edge_mm: 1.73              # Table 5.3
     thickness_mm: 7.98         # Table 5.3
   tendons:
-    flexion_offset_mm: 6.0     # §5.4.3 moved the routing farther from the MCP axis; ASSUMPTION: by 1.5 mm
+    flexion_offset_mm: 5.5     # §5.4.3 moved the routing farther from the MCP axis; ASSUMPTION: by 1.5 mm
 
 calibration:                   # Table 5.1 (v3)
   w1: -0.43

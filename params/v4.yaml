@@ -16,6 +16,9 @@ finger:
     shape: flat_pad            # §5.4.4: rounded edges with a flat surface in the centre
     edge_mm: 3.5               # Table 5.3
     thickness_mm: 11.22        # Table 5.3
+  tendons:                     # ASSUMPTION: the curl channel moved out to pass clear of the 10 mm cylinder
+    curl_offset_mm: 5.2
+    curl_lateral_mm: 3.5
 
 calibration:                   # Table 5.1 (v4)
   w1: -0.59

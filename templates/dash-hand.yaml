@@ -29,12 +29,16 @@ thumb:
   inset_mm: 20                 # ASSUMPTION: socket centre from the bottom (and side) edge. 20 (was 16) is the least
                                # whole mm at which the thumb tip reaches the tip it opposes (the pinch pose, found by
                                # the model) on v3-v7: at 16 v6/v7's thumb stops 1.4 mm short of the middle tip, at 18
-                               # v4's 2.2 mm short of the index. v1/v2's thumb, turned 45 deg, reaches no tip
+                               # v4's 2.2 mm short of the index; v1/v2's thumb, turned 45 deg, reached no tip (all
+                               # measured with the 16 mm finger and 53 deg MCP; with today's folding fingers v1's
+                               # thumb reaches the middle tip and v2's the index too)
   angle_deg: 0
 
 finger:                        # the four fingers (thumb included) are identical
   width_mm: 18                 # ASSUMPTION: Table 7.1 varies it but gives no values
-  thickness_mm: 16             # ASSUMPTION: must exceed every fingertip thickness of Table 5.3
+  thickness_mm: 13.5           # ASSUMPTION: must exceed every fingertip thickness of Table 5.3 (13.22, v1/v2).
+                               # 13.5 (was 16): a crease closes at 2 atan(w / (d + T)), so a thinner finger curls
+                               # further for the same slot, which the fist (fingertips onto the palm) needs
   corner_radius_mm: 2.5        # ASSUMPTION
   base_height_mm: 10           # ASSUMPTION: the base that plugs into the palm socket
   base_standoff_mm: 15         # ASSUMPTION: the base stands this far above the socket rim, below the MCP. Set
@@ -43,16 +47,30 @@ finger:                        # the four fingers (thumb included) are identical
                                # phalanges; 15 puts every one of them within 1 mm (0.5 %). v1's Table 9.1 length
                                # (186) is shorter than its own palm height plus finger length (94 + 6 + 90 of
                                # Table 5.3, 190 mm, with no base at all): its tables disagree, see the README
-  mcp: {diameter_mm: 8, height_mm: 8}
+  mcp:
+    diameter_mm: 8
+    height_mm: 8
+    palmar_relief: true        # ASSUMPTION: the thesis's MCP tendon folds the finger "towards the palm" and the
+                               # curl tendon curls it "completely into itself"; with square faces the base and
+                               # the proximal meet at 2 atan(h / T) = 53 deg, which leaves curled fingertips
+                               # 40 mm in front of the palm. Bevelled on planes through the mcp_fwd axis from
+                               # the cylinder's palmar surface, the faces meet at atan(s1 / r) + atan(s2 / r)
+                               # (s1, s2: the axis's distances to the two faces; r: the cylinder's radius):
+                               # 87 deg for 8x8 (v5-v7), 75 for v4's 10 mm cylinder, 102 for v2/v3's 6 mm
+                               # one. Table 5.3's MCP dimensions so decide the fold, as the thesis says
+                               # (v4's stiff, thick MCP folds least). Extension keeps the square faces' limit.
   proximal_length_mm: 45
   middle_length_mm: 20
   distal_length_mm: 35
   pip_crease:
-    width_mm: 12.0             # ASSUMPTION: the thesis gives only the DIP crease width
-    depth_mm: 11.0             # ASSUMPTION: leaves a 5 mm hinge web in a 16 mm finger
+    width_mm: 17.0             # ASSUMPTION: the thesis gives only the DIP crease width. 17 (was 12) closes at
+                               # 75 deg: with the MCP's 87 and the DIP's 61 (v5-v7) the curled fingertips reach
+                               # the palm face (the fist; 16 leaves them 2.5 mm short). It needs a middle
+                               # phalanx longer than 17 mm (v6/v7: 18)
+    depth_mm: 8.5              # ASSUMPTION: leaves a 5 mm hinge web in a 13.5 mm finger
   dip_crease:
     width_mm: 10.3
-    depth_mm: 11.0             # ASSUMPTION
+    depth_mm: 8.5              # ASSUMPTION: as the PIP's
   crease_root_radius_mm: 1.0   # ASSUMPTION: rounded slot root against tearing
   fingertip:
     shape: round               # round | wedge | flat_pad
@@ -62,9 +80,9 @@ finger:                        # the four fingers (thumb included) are identical
   tendons:
     channel_diameter_mm: 1.5   # ASSUMPTION: for ~0.8 mm braided line
     lateral_offset_mm: 6.5     # ASSUMPTION: abduction/adduction pair at x = +-6.5
-    flexion_offset_mm: 4.5     # ASSUMPTION: MCP flexion channel, palmar distance (v3 moves it out)
+    flexion_offset_mm: 4.0     # ASSUMPTION: MCP flexion channel, palmar distance (v3 moves it out)
     flexion_lateral_mm: -3.0   # ASSUMPTION
-    curl_offset_mm: 5.8        # ASSUMPTION: curl channel, palmar distance
+    curl_offset_mm: 4.8        # ASSUMPTION: curl channel, palmar distance (1.2 mm of wall to the palmar face)
     curl_lateral_mm: 2.5       # ASSUMPTION
     lateral_anchor_mm: 6.0     # ASSUMPTION: anchors staggered so knot pockets do not merge
     flexion_anchor_mm: 12.0    # ASSUMPTION

@@ -68,27 +68,30 @@ search:                        # a grasp per object instance, chosen by a small 
   probe_forces_n: [0.5, 1.0]   # ASSUMPTION: each candidate is held under these forces ...
   probe_directions: 3          # ... along -z, +x, +y (up to 6: then +z, -x, -y); the best candidate is then scored with fresh directions
 
-# Closing synergies: joint targets as fractions of each joint's range toward its closing
-# limit (the controller commands joint angles, as a teleoperator does; the design's own
-# command map turns them into motor commands). Digits not listed stay open.
+# Closing synergies: joint targets in degrees, the same posture asked of every design (the
+# controller commands joint angles, as the thesis's teleoperation glove does; the design's
+# own command map turns them into motor commands); a joint whose range ends sooner stops
+# at its limit. Digits not listed stay open. ASSUMPTION: the angles are what these grasps
+# asked of v7 when they were fractions of its ranges (MCP 53, PIP 48, DIP 51 deg), before
+# its fingers were made to fold onto the palm.
 synergies:
-  power:                       # ASSUMPTION: every digit curls fully: a power grasp
+  power:                       # ASSUMPTION: every digit curls: a power grasp
     fingers: [th, if, mf, rf]
-    mcp_fwd: 0.9
-    pip: 1.0
-    dip: 1.0
+    mcp_fwd_deg: 48
+    pip_deg: 48
+    dip_deg: 51
   wrap:                        # ASSUMPTION: knuckles first, then the fingers: wraps a bar or the board's edge
     fingers: [th, if, mf, rf]
-    mcp_fwd: 1.0
-    pip: 0.6
-    dip: 0.5
+    mcp_fwd_deg: 53
+    pip_deg: 29
+    dip_deg: 26
   tripod:                      # ASSUMPTION: thumb, index and middle: a precision grasp (small objects)
     fingers: [th, if, mf]
-    mcp_fwd: 0.8
-    pip: 0.8
-    dip: 0.8
+    mcp_fwd_deg: 42
+    pip_deg: 38
+    dip_deg: 41
   pinch:                       # ASSUMPTION: thumb against index
     fingers: [th, if]
-    mcp_fwd: 0.7
-    pip: 0.9
-    dip: 0.9
+    mcp_fwd_deg: 37
+    pip_deg: 43
+    dip_deg: 46

@@ -345,7 +345,7 @@ def test_angles_outside_the_declared_units_range(tmp_path):
     rng = setup_of(design("v5").params).ranges_deg
     text = HEADER + f"\nif,10,10,{rng['pip'][1] + 5},10,20,20,20\nif,-70,0,0,0,20,20,20\n"
     err = _bad(tmp_path, text, "--units", "deg")
-    assert "column pip; line 2: outside pip's range [-5, 47.92] deg" in err
+    assert f"column pip; line 2: outside pip's range [{rng['pip'][0]:.4g}, {rng['pip'][1]:.4g}] deg" in err
     assert "column mcp_side; line 3" in err
 
 

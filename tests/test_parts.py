@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -38,7 +39,8 @@ def test_mcp_cylinder_volume_is_closed_form(name):
 
 @pytest.mark.parametrize("name", HAND_DESIGNS)
 def test_base_volume_is_closed_form(name):
-    fl = layout(name)
+    """Without the palmar relief: the section prism less four channels, plus the MCP stub."""
+    fl = finger_layout(without_relief(design(name).params))
     f = fl.p
     r_mcp = f.mcp.diameter_mm / 2
     assert all(math.hypot(c.x, c.y) > r_mcp + fl.channel_r for c in fl.channels)
@@ -46,6 +48,39 @@ def test_base_volume_is_closed_form(name):
     expected = (sec - 4 * ngon_area(f.tendons.channel_diameter_mm)) * fl.z_base \
         + ngon_area(f.mcp.diameter_mm) * (fl.length("base") - fl.z_base)
     assert link_solid(fl, "base").volume() == pytest.approx(expected, rel=1e-9)
+
+
+def without_relief(p):
+    return replace(p, finger=replace(p.finger, mcp=replace(p.finger.mcp, palmar_relief=False)))
+
+
+def relief_wedge_mm3(W: float, e: float, rc: float, r: float, rise: float) -> float:
+    """The material a palmar relief takes off a rounded-rectangle prism: over the strip
+    r < u < e (u the palmar distance from the axis) the plane is rise (u - r) / r deep;
+    the two rounded corners (radius rc, centred at u = e - rc) hold no material."""
+    A, t0 = e - rc - r, max(0.0, r - (e - rc))
+
+    def corner(t):  # antiderivative of (A + t)(rc - sqrt(rc^2 - t^2))
+        root = math.sqrt(max(rc * rc - t * t, 0.0))
+        return rc * (A * t + t * t / 2) - A * (t * root + rc * rc * math.asin(t / rc)) / 2 + root ** 3 / 3
+    return rise / r * (W * (e - r) ** 2 / 2 - 2 * (corner(rc) - corner(t0)))
+
+
+@pytest.mark.parametrize("name", HAND_DESIGNS)
+@pytest.mark.parametrize("link", ["base", "proximal"])
+def test_the_palmar_relief_takes_off_its_closed_form_wedge(name, link):
+    """The relief's plane runs through the mcp_fwd axis and the cylinder's palmar line on
+    the face, so it cuts s (u - r) / r deep (s: the axis's distance to the face)."""
+    p = design(name).params
+    fl, flat = finger_layout(p), finger_layout(without_relief(p))
+    f = fl.p
+    s = fl.z_fwd - fl.z_base if link == "base" else fl.z_mcp_top - fl.z_fwd
+    cut = link_solid(flat, link, cavities=False).volume() - link_solid(fl, link, cavities=False).volume()
+    expected = relief_wedge_mm3(f.width_mm, fl.half_t, f.corner_radius_mm, f.mcp.diameter_mm / 2, s)
+    assert cut == pytest.approx(expected, rel=2e-3)
+    closing = math.degrees(math.atan((fl.z_fwd - fl.z_base) / (f.mcp.diameter_mm / 2))
+                           + math.atan((fl.z_mcp_top - fl.z_fwd) / (f.mcp.diameter_mm / 2)))
+    assert fl.mcp_fwd_closing_deg == pytest.approx(closing, abs=1e-9)
 
 
 @pytest.mark.parametrize("name", HAND_DESIGNS)

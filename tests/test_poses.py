@@ -2,13 +2,14 @@
 controls that hold it, reached from rest by those controls alone.
 
 The search stops the thumb where its distal link's collision would enter the other tip's
-(keyframes start free of contact). Tip sites at the pinch keyframe (mm): v3 1.7, v4 8.9,
-v5 6.1, v6/v7 0.35 (the tips meet at an angle on v3-v5); in MuJoCo the distal links touch
-(surfaces within 1 mm) after 2 s at the pinch controls. By the model's kinematics the thumb
-reaches the index on v3/v4 and the middle tip on v5-v7; v1's thumb (94 mm palm, turned 45 deg) stops
-39 mm short of the middle tip and v2's 5 mm short of the ring tip. No fist yet: the
-fingers' total flexion (MCP 53 + PIP 48 + DIP 42-51 deg) leaves every curled tip 40 mm in
-front of the palm face (see the hand README, "Poses")."""
+(keyframes start free of contact). Tip sites at the pinch keyframe (mm): v1 4.3, v2 7.8,
+v3 1.4, v4 7.8, v5 6.8, v6/v7 1.2 (the tips meet at an angle); in MuJoCo the distal links
+touch (surfaces within 1 mm) after 2 s at the pinch controls. By the model's kinematics the
+thumb reaches the index on v2-v5 and the middle tip on v1 (its thumb turned 45 deg in the
+94 mm palm) and v6/v7. The fist folds the
+fingers onto the palm (MCP 87 deg with its palmar reliefs, PIP 75, DIP 43-61 deg): the
+search stops each finger where its links would enter the palm's collision, the thumb where
+it would enter the palm or a fingertip (see the hand README, "Poses")."""
 
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ from dashcad.families.hand import poses
 
 FINGERS = ("th", "if", "mf", "rf")
 HANDS = ["v1", "v2", "v3", "v4", "v5", "v6", "v7"]
-PINCHING = {"v3": "if", "v4": "if", "v5": "if", "v6": "mf", "v7": "mf"}
+PINCHING = {"v1": "mf", "v2": "if", "v3": "if", "v4": "if", "v5": "if", "v6": "mf", "v7": "mf"}
+FOLDED_SHORT = {"v1", "v4"}  # every flexion stop reached before the tips reach the palm
 
 
 def _model(name: str):
@@ -90,7 +92,7 @@ def _gap_mm(m, d, a: str, b: str) -> float:
     return min(mujoco.mj_geomDistance(m, d, x, y, 0.1, ft) for x in ga for y in gb) * 1000.0
 
 
-@pytest.mark.parametrize("name", ["v4", pytest.param("v5", marks=pytest.mark.slow), "v7"])
+@pytest.mark.parametrize("name", ["v1", "v2", "v4", pytest.param("v5", marks=pytest.mark.slow), "v7"])
 def test_pinch_controls_close_thumb_and_tip_in_mujoco(name, sim_root):
     """The thumb's distal link touches the opposed one (surfaces within 1 mm, neither
     pressed more than 1 mm into the other)."""
@@ -108,12 +110,18 @@ def test_each_keyframe_is_reached_from_its_controls(pose, sim_root):
     assert max(err.values()) < 2.0, max(err.items(), key=lambda kv: kv[1])
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10: curled fingertips stop about 40 mm in front of the palm face")
-def test_fist_puts_every_fingertip_on_the_palm_or_the_thumb(sim_root):
-    m, d, _ = _settle(sim_build("v7", sim_root), "v7", "fist")
-    worst = max(min(_gap_mm(m, d, f"{f}_distal", "palm"), _gap_mm(m, d, f"{f}_distal", "th_distal"))
-                for f in ("if", "mf", "rf"))
-    assert worst <= 1.0, worst
+@pytest.mark.parametrize("name", HANDS)
+def test_fist_puts_every_fingertip_on_the_palm_or_the_thumb(name, sim_root):
+    """After 2 s at the fist controls each fingertip rests on the palm or the thumb
+    (surfaces within 1 mm), except a finger that has folded onto every stop first: on v1
+    (a 90 mm finger with a 10.3 mm DIP crease, 2-3 mm short) and v4 (its 10 mm MCP folds
+    to 75 deg, 7-9 mm short: the thesis's "limited folding")."""
+    m, d, _ = _settle(sim_build(name, sim_root), name, "fist")
+    for f in ("if", "mf", "rf"):
+        gap = min(_gap_mm(m, d, f"{f}_distal", "palm"), _gap_mm(m, d, f"{f}_distal", "th_distal"))
+        stops = [np.degrees(m.jnt_range[m.joint(f"{f}_{j}").id][1] - d.qpos[m.jnt_qposadr[m.joint(f"{f}_{j}").id]])
+                 for j in ("mcp_fwd", "pip", "dip")]
+        assert gap <= 1.0 or (name in FOLDED_SHORT and max(stops) < 2.0), (f, gap, stops)
 
 
 def test_pattern_search_finds_a_box_constrained_minimum():

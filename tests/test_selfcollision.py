@@ -6,9 +6,11 @@ Pairs fall in three classes: those that touch at rest (links meeting at a joint 
 exempt), those the simulator collides (a penetration on the grid is a pose contact
 forbids, reported), and those the simulator lets pass (excluded, but not touching at
 rest): these must not pass through each other. Measured on v7: the explicit palm-proximal
-excludes let the thumb's proximal phalanx 18 mm into the palm at mcp_fwd -53 deg; the
-pairs the simulator collides reach 24 mm on the grid (thumb middle into the palm,
-neighbouring fingers swung into each other), which contact prevents."""
+excludes let the thumb's proximal phalanx 19 mm into the palm (its own base, at mcp_side
+-24 and mcp_fwd -61 deg: the faces' corners, past where either axis alone would close) and
+every finger's 3.8 mm at full side and full flexion; the pairs the simulator collides reach
+26 mm on the grid (thumb middle into the palm, neighbouring fingers swung into each other),
+which contact prevents."""
 
 from __future__ import annotations
 
@@ -105,8 +107,8 @@ def test_the_grid_is_measured_for_every_finger(v7_report):
     assert v7_report["if"]["collides"][0] > 1.0 and "mf_proximal" in v7_report["if"]["collides"][1]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10: the palm-proximal excludes let the thumb 18 mm into the palm; "
-                                       "without them the MCP stop's contact holds the poses 2-3.5 deg short")
+@pytest.mark.xfail(strict=True, reason="issue 10: the palm-proximal excludes let the thumb 19 mm into the palm; "
+                                       "without them the MCP stop's contact holds the poses short (up to 15 deg)")
 def test_no_pair_the_simulator_lets_pass_penetrates_more_than_1mm(v7_report):
     worst = max(r["passes"][0] for r in v7_report.values())
     assert worst <= 1.0, {f: r["passes"] for f, r in v7_report.items()}

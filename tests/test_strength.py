@@ -1,11 +1,11 @@
 """Finger strength by Table 5.3's protocol (issue 10): the quasi-static cable model in
 ``dashcad metrics``, and the simulated finger giving way where it says.
 
-Measured (N, model vs Table 5.3): v1 34.5 / 37.8, v2 31.3 / 47.6, v3 28.8 / 34.5,
-v4 25.2 / 51.8, v5 33.1 / 27.4; rank correlation -0.5. The model's finger gives way at the
-MCP (v1-v4) or the PIP (v5) when its cables need the servo's stall tension; a stiffer
-flexure there leaves less of it for the pull, so v4's 10 mm MCP makes it the weakest,
-where the thesis measured it strongest. Not matched (issue 10 asks for 30 %)."""
+Measured (N, model vs Table 5.3): v1 28.6 / 37.8, v2 25.1 / 47.6, v3 24.4 / 34.5,
+v4 26.9 / 51.8, v5 28.2 / 27.4; rank correlation -0.1. Every version's finger gives way at
+the PIP, when the curl cable needs the servo's stall tension; the versions differ only in
+the pull's lever about it, where the thesis measured v4 (its 10 mm MCP) strongest. Not
+matched (issue 10 asks for 30 %)."""
 
 from __future__ import annotations
 

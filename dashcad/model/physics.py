@@ -94,6 +94,15 @@ def mcp_range_deg(height_mm: float, half_extent_mm: float) -> float:
     return gap_closure_deg(height_mm, half_extent_mm)
 
 
+def relief_range_deg(below_mm: float, above_mm: float, radius_mm: float) -> float:
+    """MCP with palmar reliefs: each face is bevelled from the cylinder's palmar surface
+    (radius r) on a plane through the bending axis, which lies ``below`` above the lower
+    face and ``above`` below the upper one. The bevels meet flat when the joint has turned
+    by atan(below / r) + atan(above / r): the reach of the faces no longer matters, only
+    the cylinder's height and diameter."""
+    return math.degrees(math.atan(below_mm / radius_mm) + math.atan(above_mm / radius_mm))
+
+
 def beam_bending_stiffness_nmm(E_mpa: float, I_mm4: float, length_mm: float) -> float:
     """A short elastic beam bent by an end moment: k = E I / L (N*mm/rad)."""
     return E_mpa * I_mm4 / length_mm

@@ -24,7 +24,7 @@ from dashcad.families.hand.calibration.command import command_map
 from dashcad.families.hand.layout import HandLayout, hand_layout
 from dashcad.families.hand.layout.finger import LINKS, FingerLayout
 from dashcad.families.hand.layout.palm import thumb_position
-from dashcad.families.hand.parts import T_housing_pulleys, envelope, hand_parts
+from dashcad.families.hand.parts import T_housing_pulleys, envelope, hand_parts, palm_envelope_cover
 from dashcad.families.hand.parts import finger as finger_part
 from dashcad.families.hand.schema import ALL_FINGERS, HandParams
 from dashcad.families.hand.tendons import (
@@ -71,14 +71,17 @@ def joint_specs(p: HandParams, lay: HandLayout) -> dict[str, Joint]:
     f, sim, E = p.finger, p.sim, p.soft.modulus_mpa
     side = physics.mcp_range_deg(f.mcp.height_mm, f.width_mm / 2)
     fwd = physics.mcp_range_deg(f.mcp.height_mm, f.thickness_mm / 2)
+    fold = lay.finger.mcp_fwd_closing_deg
     k_mcp = physics.mcp_stiffness_nmm(E, f.mcp.diameter_mm, f.mcp.height_mm)
     out = {
         "mcp_side": Joint("mcp_side", "hinge", (0.0, 1.0, 0.0), (-side, side), "mcp_side", k_mcp,
                           derivation=f"range +-2 atan(h / W) = +-{side:.1f} deg "
                                      f"(h = {f.mcp.height_mm}, W = {f.width_mm}); "
                                      f"k = E pi d^4 / (64 h) = {k_mcp:.1f} N mm/rad"),
-        "mcp_fwd": Joint("mcp_fwd", "hinge", (1.0, 0.0, 0.0), (-fwd, fwd), "mcp_fwd", k_mcp,
-                         derivation=f"range +-2 atan(h / T) = +-{fwd:.1f} deg; k as mcp_side"),
+        "mcp_fwd": Joint("mcp_fwd", "hinge", (1.0, 0.0, 0.0), (-fwd, fold), "mcp_fwd", k_mcp,
+                         derivation=f"extension 2 atan(h / T) = {fwd:.1f} deg; flexion {fold:.1f} deg "
+                                    f"({'the palmar reliefs meet' if f.mcp.palmar_relief else 'as extension'}); "
+                                    "k as mcp_side"),
     }
     for c in lay.finger.creases:
         hi = c.closing_deg
@@ -326,10 +329,16 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
                   command_map=cm, sim_command_map=sim_command_map(p, lay.finger, specs, sv, cm),
                   groups=ALL_FINGERS, group_symbol="f")
     statics = dict.fromkeys(ALL_FINGERS, finger_statics(p, lay.finger, specs, ranges, sv))  # four identical fingers
-    T_ls = T_link_segment(lay, "distal")
-    pieces = [frames.apply(T_ls, pc.points) for pc in finger_part.link_cover(lay.finger, "distal").pieces]
-    found = poses.find_poses(model, statics, thumb_position(p), pieces)
+    found = poses.find_poses(model, statics, thumb_position(p), pose_shapes(p, lay))
     return dataclasses.replace(model, keyframes=[Keyframe(k.name, k.qpos_deg, k.ctrl) for k in found])
+
+
+def pose_shapes(p: HandParams, lay: HandLayout) -> poses.Shapes:
+    """The convex pieces the pose search keeps apart: a finger's middle and distal links
+    (link frames) and the palm with the finger bases (the palm link's frame)."""
+    links = {link: [frames.apply(T_link_segment(lay, link), pc.points)
+                    for pc in finger_part.link_cover(lay.finger, link).pieces] for link in ("middle", "distal")}
+    return poses.Shapes.of(links, [pc.points for pc in palm_envelope_cover(p, lay).pieces])
 
 
 def hand_statics(p: HandParams, lay: HandLayout) -> poses.FingerStatics:

@@ -97,16 +97,31 @@ class Pose:
     ctrl: tuple[float, ...]  # per actuator, in the model's actuator order
 
 
+@dataclass(frozen=True)
+class Shapes:
+    """What the search keeps apart, as convex pieces (vertices, face planes; mm): the
+    collision of each finger link it moves (link frames) and of the palm link (palm frame)."""
+
+    links: dict[str, list[tuple[np.ndarray, np.ndarray]]]  # "middle", "distal"
+    palm: list[tuple[np.ndarray, np.ndarray]]
+
+    @classmethod
+    def of(cls, links: dict[str, list[np.ndarray]], palm: list[np.ndarray]) -> Shapes:
+        return cls({k: [(v, hull_planes(v)) for v in vs] for k, vs in links.items()},
+                   [(v, hull_planes(v)) for v in palm])
+
+
 def find_poses(model, statics: dict[str, FingerStatics], thumb_xy: tuple[float, float],
-               distal_pieces: list[np.ndarray]) -> list[Pose]:
+               shapes: Shapes) -> list[Pose]:
     """Every named pose but ``home`` (the model's own rest state), as search coordinates
-    per finger (see :meth:`FingerStatics.tensions`). ``distal_pieces``: the convex pieces
-    (vertices, mm) of a distal link's collision in its link frame; where the thumb's would
-    overlap another fingertip's, the thumb stops short of it along its path from rest."""
+    per finger (see :meth:`FingerStatics.tensions`). Along its path from rest a finger
+    stops short of the palm (its middle and distal links), the thumb short of the palm
+    and of the fingertips it comes to."""
     fingers = tuple(statics)
     rest = {f: np.zeros(3) for f in fingers}
     curl = {f: np.array([0.0, 0.0, 1.0]) for f in fingers}
-    fist = {f: np.array([0.0, 1.0, 1.0]) for f in fingers}
+    fist = {f: _short_of_contact(model, statics, shapes, f, np.array([0.0, 1.0, 1.0]), shapes.palm)
+            for f in fingers if f != "th"}
     mid_x = model.link("mf_knuckle").T_parent_link[0, 3]
     spread = dict(rest)
     for f in fingers:
@@ -119,9 +134,11 @@ def find_poses(model, statics: dict[str, FingerStatics], thumb_xy: tuple[float, 
     found = {f: _pinch(model, statics["th"], statics[f], f) for f in ("if", "mf", "rf")}
     opposed = min(found, key=lambda f: (max(found[f][2], TOUCH_MM), _base_gap(model, f, thumb_xy)))
     pinch["th"], pinch[opposed] = found[opposed][:2]
-    pinch["th"] = _short_of_contact(model, statics, distal_pieces, pinch, [opposed])
-    fist["th"] = _thumb_onto(model, statics, fist)
-    fist["th"] = _short_of_contact(model, statics, distal_pieces, fist, ["if", "mf", "rf"])
+    pinch["th"] = _short_of_contact(model, statics, shapes, "th", pinch["th"],
+                                    shapes.palm + _placed(model, statics, shapes, opposed, pinch[opposed]))
+    fingertips = [pc for f in ("if", "mf", "rf") for pc in _placed(model, statics, shapes, f, fist[f])]
+    fist["th"] = _short_of_contact(model, statics, shapes, "th", _thumb_onto(model, statics, fist),
+                                   shapes.palm + fingertips)
     return [_pose(model, statics, name, x) for name, x in
             (("curl", curl), ("fist", fist), ("spread", spread), ("pinch", pinch))]
 
@@ -204,12 +221,6 @@ def _thumb_onto(model, statics: dict[str, FingerStatics], x: dict) -> np.ndarray
     return g[int(np.argmin(d))]
 
 
-def _distal_pose(model, finger: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rotation and origin of a finger's distal link in the palm frame at joints q."""
-    R, o = fk_frames(model, f"{finger}_distal", q[None])
-    return R[0], o[0]
-
-
 @dataclass(frozen=True)
 class Placed:
     """Convex pieces in one frame: their vertices stacked, and each piece's face planes
@@ -269,28 +280,35 @@ def hull_planes(pts: np.ndarray) -> np.ndarray:
     return planes[np.sort(first)]
 
 
-def _short_of_contact(model, statics: dict[str, FingerStatics], pieces: list[np.ndarray], coords: dict,
-                      others: list[str]) -> np.ndarray:
-    """The thumb's coordinates scaled back toward rest (bisection) until its distal link
-    overlaps none of ``others``' distal links."""
-    planes = [hull_planes(v) for v in pieces]  # n . x + c <= 0 inside, link frame
-
-    def placed(f: str, x: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        R, o = _distal_pose(model, f, statics[f].q(statics[f].tensions(x))[0])
-        out = []
-        for v, eq in zip(pieces, planes, strict=True):
+def _placed(model, statics: dict[str, FingerStatics], shapes: Shapes, f: str, x: np.ndarray,
+            links: tuple[str, ...] = ("distal",)) -> list[tuple[np.ndarray, np.ndarray]]:
+    """A finger's pieces of ``links`` in the palm frame at search coordinates x."""
+    q = statics[f].q(statics[f].tensions(x))
+    out = []
+    for link in links:
+        R, o = (a[0] for a in fk_frames(model, f"{f}_{link}", q))
+        for v, eq in shapes.links[link]:
             n = eq[:, :3] @ R.T
             out.append((v @ R.T + o, np.column_stack([n, eq[:, 3] - n @ o])))
-        return out
+    return out
 
-    fixed = Placed.of([pc for f in others for pc in placed(f, coords[f])])
-    x = np.asarray(coords["th"], dtype=float)
-    if not pieces_overlap(Placed.of(placed("th", x)), fixed):
+
+def _short_of_contact(model, statics: dict[str, FingerStatics], shapes: Shapes, f: str, x: np.ndarray,
+                      fixed: list[tuple[np.ndarray, np.ndarray]], steps: int = 14) -> np.ndarray:
+    """Finger f's coordinates x, or x scaled back toward rest (bisection) until its middle
+    and distal links overlap none of the ``fixed`` pieces (palm frame)."""
+    against = Placed.of(fixed)
+
+    def overlaps(s: float) -> bool:
+        return pieces_overlap(Placed.of(_placed(model, statics, shapes, f, s * x, ("middle", "distal"))), against)
+
+    x = np.asarray(x, dtype=float)
+    if not overlaps(1.0):
         return x
     lo, hi = 0.0, 1.0
-    for _ in range(16):
+    for _ in range(steps):
         mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if pieces_overlap(Placed.of(placed("th", mid * x)), fixed) else (mid, hi)
+        lo, hi = (lo, mid) if overlaps(mid) else (mid, hi)
     return lo * x
 
 

@@ -71,6 +71,8 @@ class Thumb:
 class Mcp:
     diameter_mm: float = fld(unit="mm", gt=0, max=40)
     height_mm: float = fld(unit="mm", gt=0, max=40)
+    palmar_relief: bool = fld(doc="bevel the palmar edges of the faces either side of the cylinder, so the "
+                                  "finger folds until the bevels meet (2 planes through the mcp_fwd axis)")
 
 
 @dataclass(frozen=True)

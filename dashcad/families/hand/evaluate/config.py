@@ -116,13 +116,14 @@ FINGERS = ("th", "if", "mf", "rf")
 
 @dataclass(frozen=True)
 class Synergy:
-    """Joint targets of the closing digits, as fractions of each joint's range."""
+    """Joint targets of the closing digits (deg; a joint whose range ends sooner stops at
+    its limit), the same posture asked of every design, as a teleoperator's glove asks."""
 
     fingers: list[str] = fld(doc="th, if, mf, rf")
-    mcp_fwd: float = fld(min=0, max=1)
-    pip: float = fld(min=0, max=1)
-    dip: float = fld(min=0, max=1)
-    mcp_side: float = fld(0.0, min=-1, max=1)
+    mcp_fwd_deg: float = fld(unit="deg", min=0, max=180)
+    pip_deg: float = fld(unit="deg", min=0, max=180)
+    dip_deg: float = fld(unit="deg", min=0, max=180)
+    mcp_side_deg: float = fld(0.0, unit="deg", min=-90, max=90)
 
 
 @dataclass(frozen=True)

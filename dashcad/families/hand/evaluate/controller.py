@@ -108,15 +108,15 @@ def candidates(bench: Benchmark, obj: ObjectInstance) -> list[Candidate]:
 
 
 def synergy_targets(scene: Scene, syn: Synergy, amount: float = 1.0) -> np.ndarray:
-    """Joint targets (rad, scene order) with the synergy closed by ``amount``."""
+    """Joint targets (rad, scene order) with the synergy closed by ``amount``: its angles,
+    each clipped to the joint's range."""
     q = np.zeros(len(scene.joint_names))
     for i, name in enumerate(scene.joint_names):
         finger, fam = name.split("_", 1)
         if finger not in syn.fingers or finger not in FINGERS:
             continue
-        frac = amount * getattr(syn, fam, 0.0)
         lo, hi = scene.joint_range[i]
-        q[i] = frac * hi if frac >= 0 else -frac * lo
+        q[i] = float(np.clip(amount * math.radians(getattr(syn, f"{fam}_deg", 0.0)), lo, hi))
     return q
 
 

@@ -124,6 +124,37 @@ class FingerLayout:
     def creases(self) -> tuple[CreaseLayout, CreaseLayout]:
         return self.pip, self.dip
 
+    def mcp_relief(self, link: str) -> tuple[tuple[float, float, float], float] | None:
+        """The half-space n . x >= c (segment frame, unit n) that the face beside the MCP
+        keeps when the MCP has palmar reliefs: bounded by the plane through the mcp_fwd
+        axis and the cylinder's palmar line on that face (the base's top, the proximal's
+        bottom). None for other links or without reliefs."""
+        if not self.p.mcp.palmar_relief or link not in ("base", "proximal"):
+            return None
+        r = self.p.mcp.diameter_mm / 2
+        z_axis, z_face = (self.z_fwd, self.z_base) if link == "base" else (0.0, self.z_mcp_top - self.z_fwd)
+        g = (z_axis - z_face) / r  # the plane: z - g y = z_axis
+        sign = -1.0 if link == "base" else 1.0  # the base keeps what lies below it, the proximal above
+        norm = math.hypot(g, 1.0)
+        return (0.0, -sign * g / norm, sign / norm), sign * z_axis / norm
+
+    def mcp_relief_edge(self, link: str) -> float:
+        """z (segment frame) where the relief of ``link`` (base or proximal) meets the
+        palmar surface: its lowest point on the base, its highest on the proximal."""
+        r = self.p.mcp.diameter_mm / 2
+        if link == "base":
+            return self.z_fwd - (self.z_fwd - self.z_base) * self.half_t / r
+        return (self.z_mcp_top - self.z_fwd) * self.half_t / r
+
+    @property
+    def mcp_fwd_closing_deg(self) -> float:
+        """Flexion at which the MCP's faces meet: the reliefs' planes (both through the
+        axis) or, without reliefs, the faces' palmar edges."""
+        m = self.p.mcp
+        if m.palmar_relief:
+            return physics.relief_range_deg(self.z_fwd - self.z_base, self.z_mcp_top - self.z_fwd, m.diameter_mm / 2)
+        return physics.mcp_range_deg(m.height_mm, self.half_t)
+
 
 def link_lengths(p: Finger, mcp_side_at: float, mcp_fwd_at: float) -> dict[str, float]:
     """Length of every link along the finger, from its own start plane.

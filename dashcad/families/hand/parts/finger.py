@@ -96,6 +96,20 @@ def knot_hole(fl: FingerLayout, ch: Channel, z: float) -> Manifold:
     return union([bore(t.channel_diameter_mm, abs(ch.x)), bore(t.knot_diameter_mm, floor)])
 
 
+def relief_groove(fl: FingerLayout, ch: Channel, link: str) -> Manifold | None:
+    """Where a channel leaves through the MCP's palmar relief (a plane oblique to it), its
+    palmar side opened into a groove as deep as the relief: the bore's exit would leave a
+    knife-edge lip there, and a lip would cut the cable as the finger folds. None for a
+    channel that leaves through the flat face, or a link without a relief."""
+    r_mcp = fl.p.mcp.diameter_mm / 2
+    if fl.mcp_relief(link) is None or ch.y > -r_mcp:
+        return None
+    r, m, out = fl.channel_r, 2 * fl.nozzle_mm, fl.half_t + 1.0
+    edge = fl.mcp_relief_edge(link)
+    z0, z1 = (edge - m, fl.z_base + 1.0) if link == "base" else (fl.z_mcp_top - fl.z_fwd - 1.0, edge + m)
+    return box(ch.x - r, ch.x + r, -out, ch.y, z0, z1)
+
+
 def _channels(fl: FingerLayout, link: str, length: float) -> list[Manifold]:
     """The channel pieces inside one link, in its segment frame."""
     start = fl.link_start(link)
@@ -109,7 +123,17 @@ def _channels(fl: FingerLayout, link: str, length: float) -> list[Manifold]:
         cuts.append(channel_bore(fl, ch, -1.0, top))
         if anchor <= length:
             cuts.append(knot_hole(fl, ch, anchor))
+        groove = relief_groove(fl, ch, link)
+        if groove is not None:
+            cuts.append(groove)
     return cuts
+
+
+def relieved(fl: FingerLayout, link: str, solid: Manifold) -> Manifold:
+    """A piece of the base or the proximal with the MCP's palmar relief cut off (the
+    layout's half-space; unchanged without reliefs or for other links)."""
+    keep = fl.mcp_relief(link)
+    return solid if keep is None else solid.trim_by_plane(*keep)
 
 
 def link_outer(fl: FingerLayout, link: str) -> Manifold:
@@ -118,12 +142,12 @@ def link_outer(fl: FingerLayout, link: str) -> Manifold:
     sec = section(fl)
     d_mcp = p.mcp.diameter_mm
     if link == "base":
-        return union([prism_z(sec, 0.0, fl.z_base), cylinder_z(d_mcp, fl.z_base, L)])
+        return union([relieved(fl, link, prism_z(sec, 0.0, fl.z_base)), cylinder_z(d_mcp, fl.z_base, L)])
     if link == "knuckle":
         return cylinder_z(d_mcp, 0.0, L)
     if link == "proximal":
         z_cyl = (1.0 - fl.mcp_fwd_at) * p.mcp.height_mm
-        body = union([cylinder_z(d_mcp, 0.0, z_cyl), prism_z(sec, z_cyl, L)])
+        body = union([cylinder_z(d_mcp, 0.0, z_cyl), relieved(fl, link, prism_z(sec, z_cyl, L))])
         return difference(body, [crease_slot(fl, fl.pip, L)])
     if link == "middle":
         return difference(prism_z(sec, 0.0, L), [crease_slot(fl, fl.pip, 0.0), crease_slot(fl, fl.dip, L)])
@@ -220,13 +244,14 @@ def link_cover(fl: FingerLayout, link: str) -> Cover:
     p, L = fl.p, fl.length(link)
     d_mcp = p.mcp.diameter_mm
     if link == "base":
-        return Cover.of([("base prism", prism_z(section(fl), 0.0, fl.z_base)),
+        return Cover.of([("base prism", relieved(fl, link, prism_z(section(fl), 0.0, fl.z_base))),
                          ("mcp cylinder", cylinder_z(d_mcp, fl.z_base, L))])
     if link == "knuckle":
         return Cover.of([("mcp cylinder", cylinder_z(d_mcp, 0.0, L))])
     if link == "proximal":
         z_cyl = (1.0 - fl.mcp_fwd_at) * p.mcp.height_mm
-        return Cover.of([("mcp cylinder", cylinder_z(d_mcp, 0.0, z_cyl))] + creased_prism(fl, z_cyl, L, [(fl.pip, L)]))
+        pieces = [(name, relieved(fl, link, pc)) for name, pc in creased_prism(fl, z_cyl, L, [(fl.pip, L)])]
+        return Cover.of([("mcp cylinder", cylinder_z(d_mcp, 0.0, z_cyl))] + pieces)
     if link == "middle":
         return Cover.of(creased_prism(fl, 0.0, L, [(fl.pip, 0.0), (fl.dip, L)]))
     if link == "distal":
