@@ -247,7 +247,7 @@ def pieces_overlap(a: Placed, b: Placed) -> bool:
     if not a.planes or not b.planes:
         return False
     for src, dst in ((a, b), (b, a)):
-        pts = src.points
+        pts = src.points[((src.points > dst.lo.min(axis=0)) & (src.points < dst.hi.max(axis=0))).all(axis=1)]
         near = ((pts[:, None, :] > dst.lo[None]) & (pts[:, None, :] < dst.hi[None])).all(axis=2)  # (points, pieces)
         for k in np.flatnonzero(near.any(axis=0)):  # only pieces with vertices within their box
             if _any_inside(pts[near[:, k]], dst.planes[k], dst.tol_mm):
