@@ -70,7 +70,7 @@ def joint_specs(p: HandParams, lay: HandLayout) -> dict[str, Joint]:
     """Range and stiffness of each joint family, from the flexures' geometry."""
     f, sim, E = p.finger, p.sim, p.soft.modulus_mpa
     side = physics.mcp_range_deg(f.mcp.height_mm, f.width_mm / 2)
-    fwd = physics.mcp_range_deg(f.mcp.height_mm, f.thickness_mm / 2)
+    fwd = lay.finger.mcp_square_faces_deg
     fold = lay.finger.mcp_fwd_closing_deg
     k_mcp = physics.mcp_stiffness_nmm(E, f.mcp.diameter_mm, f.mcp.height_mm)
     out = {

@@ -147,13 +147,19 @@ class FingerLayout:
         return (self.z_mcp_top - self.z_fwd) * self.half_t / r
 
     @property
+    def mcp_square_faces_deg(self) -> float:
+        """Where the MCP's square faces meet, 2 atan(h / T): the extension limit, and the
+        flexion limit without reliefs."""
+        return physics.mcp_range_deg(self.p.mcp.height_mm, self.half_t)
+
+    @property
     def mcp_fwd_closing_deg(self) -> float:
         """Flexion at which the MCP's faces meet: the reliefs' planes (both through the
         axis) or, without reliefs, the faces' palmar edges."""
         m = self.p.mcp
         if m.palmar_relief:
             return physics.relief_range_deg(self.z_fwd - self.z_base, self.z_mcp_top - self.z_fwd, m.diameter_mm / 2)
-        return physics.mcp_range_deg(m.height_mm, self.half_t)
+        return self.mcp_square_faces_deg
 
 
 def link_lengths(p: Finger, mcp_side_at: float, mcp_fwd_at: float) -> dict[str, float]:
