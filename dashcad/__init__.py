@@ -10,3 +10,7 @@ Library code never prints; the click CLI in :mod:`dashcad.cli` is a thin layer o
 """
 
 __version__ = "0.1.0"
+
+from dashcad.geometry.kernel import serial as _serial_kernel  # noqa: E402
+
+_serial_kernel()  # before any other geometry: one thread, the same bytes (see kernel.py)

@@ -5,7 +5,11 @@ meshes as each built with memoisation off."""
 from __future__ import annotations
 
 import hashlib
+import os
+import subprocess
+import sys
 
+import pytest
 from conftest import PARAMS
 
 from dashcad.families import load_design
@@ -58,3 +62,19 @@ def test_a_fingertip_change_reuses_the_palm_and_a_finger_section_change_does_not
     assert palm_of(str(tmp_path / "tip.yaml")) is v7
     wider = palm_of(str(tmp_path / "wider.yaml"))
     assert wider is not v7 and solid_hash(wider) != solid_hash(v7)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="thread count read from /proc")
+def test_the_geometry_kernel_starts_no_threads_so_bytes_do_not_depend_on_the_schedule():
+    # manifold3d's parallel sorts order equal keys by the thread schedule (a flat face then
+    # comes out triangulated the other way); importing dashcad fixes the kernel to one thread
+    script = (
+        "import os, dashcad\n"
+        "from manifold3d import Manifold\n"
+        "a = Manifold.sphere(10, 256)\n"
+        "assert (a - a.translate((5, 0, 0))).num_tri() > 10000\n"
+        "print(len(os.listdir('/proc/self/task')), len(os.sched_getaffinity(0)))\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    threads, cpus = map(int, out.stdout.split())
+    assert threads == 1
+    assert cpus == len(os.sched_getaffinity(0))  # the other CPUs are given back
