@@ -171,7 +171,9 @@ def test_construct_is_the_default_and_the_manifest_says_what_each_link_got(tmp_p
     xml = (tmp_path / "v7/sim/dash_v7.xml").read_text()
     fingers = sum(c["hulls"] for k, c in collision.items() if k.startswith("finger_"))
     palm_link = sum(c["hulls"] for k, c in collision.items() if not k.startswith("finger_"))
-    assert xml.count('class="collision" mesh=') == palm_link + 4 * fingers  # every piece is a geom
+    # every piece is a geom; the MCP cylinder's (one per base, knuckle and proximal) are flexures
+    assert xml.count('class="collision" mesh=') + xml.count('class="flexure" mesh=') == palm_link + 4 * fingers
+    assert xml.count('class="flexure" mesh=') == 3 * 4
 
 
 def test_a_non_convex_fingertip_falls_back_to_coacd_for_the_distal_link_only(params_copy, tmp_path, coacd_cache):

@@ -19,7 +19,7 @@ import itertools
 import mujoco
 import numpy as np
 import pytest
-from conftest import sim_build
+from conftest import SHIPPED_HAND_DESIGNS, sim_build
 
 FINGERS = ("th", "if", "mf", "rf")
 FAMS = ("mcp_side", "mcp_fwd", "pip", "dip")
@@ -27,48 +27,80 @@ TOUCH_MM = 0.05
 
 
 def _all_pairs_model(folder, name: str):
-    spec = mujoco.MjSpec.from_file(str(folder / f"sim/dash_{name}.xml"))
+    """The built model with every contact enabled (no excludes, no parent filter, every
+    collision geom type 1 / affinity 1), and a test of whether the built model lets a geom
+    pair pass: its bodies excluded or parent and child, or its contact bits disjoint."""
+    path = str(folder / f"sim/dash_{name}.xml")
+    built = mujoco.MjModel.from_xml_path(path)
+    spec = mujoco.MjSpec.from_file(path)
     excluded = {tuple(sorted((e.bodyname1, e.bodyname2))) for e in spec.excludes}
     for e in list(spec.excludes):
         spec.delete(e)
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_FILTERPARENT
+    for g in spec.geoms:
+        if g.contype or g.conaffinity:
+            g.contype, g.conaffinity = 1, 1
+    flex = [g.name for g in spec.geoms if g.classname.name == "flexure"]
     m = spec.compile()
-    parent = {tuple(sorted((m.body(b).name, m.body(m.body_parentid[b]).name))) for b in range(1, m.nbody)}
-    return m, excluded | parent
+    assert m.ngeom == built.ngeom
+
+    def sim_free(g1: int, g2: int) -> bool:
+        b1, b2 = built.geom_bodyid[g1], built.geom_bodyid[g2]
+        if built.body_parentid[b1] == b2 or built.body_parentid[b2] == b1:
+            return True
+        if tuple(sorted((built.body(b1).name, built.body(b2).name))) in excluded:
+            return True
+        return not (built.geom_contype[g1] & built.geom_conaffinity[g2] or
+                    built.geom_contype[g2] & built.geom_conaffinity[g1])
+    return m, [m.geom(n).id for n in flex], sim_free
 
 
-def _penetration(m, d) -> dict[tuple[str, str], float]:
+def _contacts(m, d) -> dict[tuple[int, int], float]:
+    """Geom pairs in contact and their distance (mm, negative: penetration)."""
     mujoco.mj_forward(m, d)
-    out: dict[tuple[str, str], float] = {}
+    out: dict[tuple[int, int], float] = {}
     for c in d.contact[:d.ncon]:
-        pair = tuple(sorted((m.body(m.geom_bodyid[c.geom1]).name, m.body(m.geom_bodyid[c.geom2]).name)))
+        pair = tuple(sorted((int(c.geom1), int(c.geom2))))
         out[pair] = min(out.get(pair, 0.0), c.dist * 1000.0)
     return out
 
 
-def _touching_at_rest(m, d, pairs) -> set:
+def _exempt_at_rest(m, d, flex: list[int]) -> tuple[set, set]:
+    """(body pairs that touch at rest: links meeting at a joint plane, geom pairs of a piece
+    of a printed MCP cylinder (flexure pieces joined through pieces touching at rest) and
+    any geom of the links that cylinder joins (palm, knuckle, proximal): bent, the cylinder
+    compresses, which rigid pieces show as overlap)."""
     mujoco.mj_resetData(m, d)
     mujoco.mj_forward(m, d)
     ft = np.zeros(6)
-    geoms = {}
+    geoms: dict[int, list[int]] = {}
     for g in range(m.ngeom):
         if m.geom_contype[g] or m.geom_conaffinity[g]:
-            geoms.setdefault(m.body(m.geom_bodyid[g]).name, []).append(g)
-    out = set()
-    for a, b in pairs:
-        if a in geoms and b in geoms:
-            gap = min(mujoco.mj_geomDistance(m, d, x, y, 1.0, ft) for x in geoms[a] for y in geoms[b]) * 1000.0
-            if gap <= TOUCH_MM:
-                out.add((a, b))
-    return out
+            geoms.setdefault(int(m.geom_bodyid[g]), []).append(g)
+
+    def touch(a: int, b: int) -> bool:
+        return mujoco.mj_geomDistance(m, d, a, b, 1.0, ft) * 1000.0 <= TOUCH_MM
+    bodies = {(a, b) for a, b in itertools.combinations(sorted(geoms), 2)
+              if any(touch(x, y) for x in geoms[a] for y in geoms[b])}
+    group = {g: {g} for g in flex}
+    for a, b in itertools.combinations(flex, 2):
+        if group[a] is not group[b] and touch(a, b):
+            merged = group[a] | group[b]
+            for g in merged:
+                group[g] = merged
+    # a cylinder's pieces, and each piece against the links the cylinder joins (bent, it
+    # compresses where it meets the prisms above and below); not the middle or distal
+    joined = {g: {int(m.geom_bodyid[x]) for x in group[g]} for g in flex}
+    own = {tuple(sorted((g, h))) for g in flex for h in range(m.ngeom) if int(m.geom_bodyid[h]) in joined[g]}
+    return bodies, own
 
 
 def self_penetration(folder, name: str, n: int = 5) -> dict:
     """Per finger: the worst penetration (mm, positive) and where, of the pairs the
     simulator lets pass and of the pairs it collides."""
-    m, sim_free = _all_pairs_model(folder, name)
+    m, flex, sim_free = _all_pairs_model(folder, name)
     d = mujoco.MjData(m)
-    rest = _touching_at_rest(m, d, sim_free)
+    rest_bodies, one_cylinder = _exempt_at_rest(m, d, flex)
     report = {}
     for f in FINGERS:
         js = [m.joint(f"{f}_{j}").id for j in FAMS]
@@ -77,12 +109,13 @@ def self_penetration(folder, name: str, n: int = 5) -> dict:
             mujoco.mj_resetData(m, d)
             for j, v in zip(js, q, strict=True):
                 d.qpos[m.jnt_qposadr[j]] = v
-            for pair, dist in _penetration(m, d).items():
-                if pair in rest:
+            for pair, dist in _contacts(m, d).items():
+                bodies = tuple(sorted(int(m.geom_bodyid[g]) for g in pair))
+                if bodies in rest_bodies or pair in one_cylinder:
                     continue
-                cls = "passes" if pair in sim_free else "collides"
+                cls = "passes" if sim_free(*pair) else "collides"
                 if -dist > worst[cls][0]:
-                    worst[cls] = (-dist, pair, tuple(np.degrees(q).round(1)))
+                    worst[cls] = (-dist, (m.geom(pair[0]).name, m.geom(pair[1]).name), tuple(np.degrees(q).round(1)))
         report[f] = worst
     return report
 
@@ -92,23 +125,49 @@ def v7_report(sim_root):
     return self_penetration(sim_build("v7", sim_root), "v7")
 
 
+@pytest.fixture(scope="module", params=SHIPPED_HAND_DESIGNS)
+def report(request, sim_root):
+    name = request.param
+    return self_penetration(sim_build(name, sim_root), name)
+
+
 def test_nothing_the_simulator_collides_touches_at_rest(sim_root):
     folder = sim_build("v7", sim_root)
-    m, sim_free = _all_pairs_model(folder, "v7")
+    m, _, sim_free = _all_pairs_model(folder, "v7")
     d = mujoco.MjData(m)
     mujoco.mj_resetData(m, d)
-    pen = _penetration(m, d)
-    assert all(pair in sim_free for pair in pen), sorted(p for p in pen if p not in sim_free)
+    touching = [pair for pair in _contacts(m, d) if not sim_free(*pair)]
+    assert not touching, [(m.geom(a).name, m.geom(b).name) for a, b in touching]
+
+
+def test_palm_and_proximal_collide_except_through_the_mcp_cylinder(sim_root):
+    """No palm-proximal exclude: the MCP cylinder's pieces (base, knuckle, proximal) are
+    flexure geoms that touch neither each other nor the knuckle and proximal, and touch
+    everything else (the world, the finger's own middle and distal folding back)."""
+    path = str(sim_build("v7", sim_root) / "sim/dash_v7.xml")
+    m, spec = mujoco.MjModel.from_xml_path(path), mujoco.MjSpec.from_file(path)
+    assert not [e for e in spec.excludes if {e.bodyname1, e.bodyname2} == {"palm", "if_proximal"}]
+    flex = {g.name for g in spec.geoms if g.classname.name == "flexure"}
+    assert sum(n.startswith("palm_collision") for n in flex) == len(FINGERS)
+
+    def collide(a: str, b: str) -> bool:
+        x, y = m.geom(a).id, m.geom(b).id
+        return bool(m.geom_contype[x] & m.geom_conaffinity[y] or m.geom_contype[y] & m.geom_conaffinity[x])
+    for f in FINGERS:
+        cyl = [n for n in flex if n.startswith((f"{f}_knuckle", f"{f}_proximal"))]
+        assert len(cyl) == 2
+        assert not collide(*cyl) and not collide(cyl[1], f"{f}_proximal_collision_1")
+        assert collide(cyl[1], f"{f}_distal_collision_0") and collide(cyl[1], "palm_collision_0")
+    mine = [n for n in flex if n.startswith("palm")]
+    assert sum(collide(n, "if_proximal_collision_1") for n in mine) == len(FINGERS) - 1
 
 
 def test_the_grid_is_measured_for_every_finger(v7_report):
     assert set(v7_report) == set(FINGERS)
     # neighbouring fingers swung into each other: contact forbids it, the grid sees it
-    assert v7_report["if"]["collides"][0] > 1.0 and "mf_proximal" in v7_report["if"]["collides"][1]
+    assert v7_report["if"]["collides"][0] > 1.0 and "mf_proximal" in " ".join(v7_report["if"]["collides"][1])
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10: the palm-proximal excludes let the thumb 19 mm into the palm; "
-                                       "without them the MCP stop's contact holds the poses short (up to 15 deg)")
-def test_no_pair_the_simulator_lets_pass_penetrates_more_than_1mm(v7_report):
-    worst = max(r["passes"][0] for r in v7_report.values())
-    assert worst <= 1.0, {f: r["passes"] for f, r in v7_report.items()}
+def test_no_pair_the_simulator_lets_pass_penetrates_more_than_1mm(report):
+    worst = max(r["passes"][0] for r in report.values())
+    assert worst <= 1.0, {f: r["passes"] for f, r in report.items()}

@@ -14,7 +14,7 @@ import yaml
 from dashcad import frames
 from dashcad.export import WRITERS
 from dashcad.export.mjcf import mjcf
-from dashcad.export.simmeshes import write_mesh_m
+from dashcad.export.simmeshes import Hull, write_mesh_m
 from dashcad.export.spec import SimOutput
 from dashcad.export.urdf import joint_limits, loop_frames, urdf
 from dashcad.geometry.primitives import box
@@ -42,7 +42,7 @@ def two_link_model() -> Model:
                  transmission=Transmission("test", "toy motor", 5.0, {0: 1.0}))
 
 
-COLLISIONS = {"cube": ["cube_c0"]}
+COLLISIONS = {"cube": [Hull("cube_c0")]}
 
 
 def test_urdf_elements_are_si():

@@ -11,6 +11,7 @@ from pathlib import Path
 import yaml
 
 from dashcad.errors import ExportError
+from dashcad.export.simmeshes import Hull
 from dashcad.export.spec import SimOutput
 from dashcad.model.model import CommandMap, Model
 
@@ -90,7 +91,7 @@ def command_map(cm: CommandMap) -> dict:
     }
 
 
-def write_actuation(out: SimOutput, collisions: dict[str, list[str]], sim: Path) -> dict[str, str]:
+def write_actuation(out: SimOutput, collisions: dict[str, list[Hull]], sim: Path) -> dict[str, str]:
     dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's emitter: the same text, faster
     (sim / "actuation.yaml").write_text(yaml.dump(actuation(out.model), Dumper=dumper, sort_keys=False, width=120))
     return {"actuation": "sim/actuation.yaml"}

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import yaml
 
+from dashcad.export.simmeshes import Hull
 from dashcad.export.spec import SimOutput
 from dashcad.export.urdf import loop_frames
 
@@ -23,7 +24,7 @@ def loops(out: SimOutput) -> dict:
             "coincide (MJCF closes them with <connect> equalities)", "loops": rows}
 
 
-def write_loops(out: SimOutput, collisions: dict[str, list[str]], sim: Path) -> dict[str, str]:
+def write_loops(out: SimOutput, collisions: dict[str, list[Hull]], sim: Path) -> dict[str, str]:
     (sim / "loops.yaml").write_text(yaml.safe_dump(loops(out), sort_keys=False))
     return {"loops": "sim/loops.yaml"}
 

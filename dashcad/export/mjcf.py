@@ -12,8 +12,9 @@ import numpy as np
 
 from dashcad import frames
 from dashcad.errors import ExportError
+from dashcad.export.contactbits import contact_bits, hull_kind
 from dashcad.export.mjcheck import compile_for_check
-from dashcad.export.simmeshes import collision_geoms, visual_meshes
+from dashcad.export.simmeshes import Hull, collision_geoms, has_flexures, visual_meshes
 from dashcad.export.spec import SimOutput
 from dashcad.export.xmlfmt import num, to_string, vec
 from dashcad.model.model import CommandMap, Joint, JointTarget, Link, Model, MotorCommand
@@ -48,25 +49,28 @@ def _joint_attrs(j) -> dict[str, str]:
     return attrs
 
 
-def mjcf(model: Model, collisions: dict[str, list[str]]) -> str:
+def mjcf(model: Model, collisions: dict[str, list[Hull]]) -> str:
     """The MJCF text; ``collisions``: collision mesh name -> its hull mesh names (assets)."""
     return to_string(mjcf_tree(model, collisions))
 
 
-def mjcf_tree(model: Model, collisions: dict[str, list[str]]) -> ET.Element:
+def mjcf_tree(model: Model, collisions: dict[str, list[Hull]]) -> ET.Element:
     """The MJCF as an element tree (callers may add elements before writing it)."""
     root = ET.Element("mujoco", model=model.name)
     ET.SubElement(root, "compiler", angle="radian", meshdir="meshes", autolimits="true")
     ET.SubElement(root, "option", timestep=num(model.timestep_s), integrator="implicitfast",
                   solver=model.solver, cone="elliptic", impratio="10")
     families = joint_families(model)
-    add_defaults(root, model, families)
+    flexures = {lk.name for lk in model.links if has_flexures(lk, collisions)}
+    bits = contact_bits(model, collisions)
+    add_defaults(root, model, families, bool(flexures))
     add_assets(root, model, collisions)
     world = ET.SubElement(root, "worldbody")
     bodies: dict[str, ET.Element] = {}
     for lk in model.links:
-        bodies[lk.name] = add_body(world if lk.parent is None else bodies[lk.parent], lk, model, families, collisions)
-    add_constraints(root, model)
+        bodies[lk.name] = add_body(world if lk.parent is None else bodies[lk.parent], lk, model, families,
+                                   collisions, bits)
+    add_constraints(root, model, flexures)
     add_actuators(root, model)
     add_sensors(root, model)
     add_keyframe(root, model)
@@ -82,7 +86,9 @@ def joint_families(model: Model) -> dict[str, Joint]:
     return families
 
 
-def add_defaults(root: ET.Element, model: Model, families: dict[str, Joint]) -> None:
+def add_defaults(root: ET.Element, model: Model, families: dict[str, Joint], flexures: bool = False) -> None:
+    """Default classes; with ``flexures``, a ``flexure`` class under ``collision`` (its
+    geoms' contact bits are their own: :mod:`dashcad.export.contactbits`)."""
     d0 = ET.SubElement(ET.SubElement(root, "default"), "default", {"class": model.name})
     ET.SubElement(d0, "geom", density="0")
     if model.limit_solref is not None:  # hard stops: the crease faces meet
@@ -93,6 +99,8 @@ def add_defaults(root: ET.Element, model: Model, families: dict[str, Joint]) -> 
     col = ET.SubElement(d0, "default", {"class": "collision"})
     ET.SubElement(col, "geom", type="mesh", group="3", condim="3", friction="0.9 0.005 0.0001",
                   solref="0.004 1", solimp="0.95 0.99 0.001")
+    if flexures:
+        ET.SubElement(ET.SubElement(col, "default", {"class": "flexure"}), "geom", rgba="0.9 0.6 0.2 0.5")
     for cls, j in families.items():
         ET.SubElement(ET.SubElement(d0, "default", {"class": cls}), "joint", _joint_attrs(j))
     if model.actuators:
@@ -102,7 +110,7 @@ def add_defaults(root: ET.Element, model: Model, families: dict[str, Joint]) -> 
                       forcerange=vec(a0.forcerange))
 
 
-def add_assets(root: ET.Element, model: Model, collisions: dict[str, list[str]]) -> None:
+def add_assets(root: ET.Element, model: Model, collisions: dict[str, list[Hull]]) -> None:
     asset = ET.SubElement(root, "asset")
     for key, rgba in model.materials.items():
         ET.SubElement(asset, "material", name=key, rgba=vec(rgba))
@@ -112,13 +120,13 @@ def add_assets(root: ET.Element, model: Model, collisions: dict[str, list[str]])
         ET.SubElement(asset, "mesh", name=name, file=f"visual/{name}.stl")
     for env in sorted(collisions):  # the same order whatever finished first or was cached
         for h in collisions[env]:
-            if h not in seen:
-                seen.add(h)
-                ET.SubElement(asset, "mesh", name=h, file=f"collision/{h}.stl")
+            if h.mesh not in seen:
+                seen.add(h.mesh)
+                ET.SubElement(asset, "mesh", name=h.mesh, file=f"collision/{h.mesh}.stl")
 
 
 def add_body(parent: ET.Element, lk: Link, model: Model, families: dict[str, Joint],
-             collisions: dict[str, list[str]]) -> ET.Element:
+             collisions: dict[str, list[Hull]], bits: dict | None = None) -> ET.Element:
     b = ET.SubElement(parent, "body", name=lk.name)
     if lk.parent is None:
         b.set("childclass", model.name)
@@ -137,7 +145,11 @@ def add_body(parent: ET.Element, lk: Link, model: Model, families: dict[str, Joi
                                       "material": v.material})
         _pose(g, v.T_link_mesh)
     for k, (h, T) in enumerate(collision_geoms(lk, collisions)):
-        g = ET.SubElement(b, "geom", {"name": f"{lk.name}_collision_{k}", "class": "collision", "mesh": h})
+        attrs = {"name": f"{lk.name}_collision_{k}", "class": "flexure" if h.flexure else "collision",
+                 "mesh": h.mesh}
+        if bits:
+            attrs["contype"], attrs["conaffinity"] = (str(x) for x in bits[hull_kind(model, lk, h)])
+        g = ET.SubElement(b, "geom", attrs)
         _pose(g, T)
     for s in model.sites:
         if s.link == lk.name:
@@ -145,11 +157,14 @@ def add_body(parent: ET.Element, lk: Link, model: Model, families: dict[str, Joi
     return b
 
 
-def add_constraints(root: ET.Element, model: Model) -> None:
-    """Contact excludes, loop-closure equalities and fixed tendons."""
-    if model.excludes:
+def add_constraints(root: ET.Element, model: Model, flexures: set[str] = frozenset()) -> None:
+    """Contact excludes (a flexure pair only where a link's flexure pieces are not geoms
+    of their own), loop-closure equalities and fixed tendons."""
+    excludes = list(model.excludes) + [(a, b) for a, b in model.flexure_excludes
+                                       if not (a in flexures and b in flexures)]
+    if excludes:
         contact = ET.SubElement(root, "contact")
-        for a, b in model.excludes:
+        for a, b in excludes:
             ET.SubElement(contact, "exclude", body1=a, body2=b)
     if model.connects:
         eq = ET.SubElement(root, "equality")
@@ -321,7 +336,7 @@ def check_scene(path: Path, steps: int = 200) -> None:
         raise ExportError(f"{path.name} compiles but simulating it gives {', '.join(bad) or 'NaN'}")
 
 
-def write_mjcf(out: SimOutput, collisions: dict[str, list[str]], sim: Path) -> dict[str, str]:
+def write_mjcf(out: SimOutput, collisions: dict[str, list[Hull]], sim: Path) -> dict[str, str]:
     """sim/<stem>.xml and its scene, compiled and stepped before the build is accepted."""
     (sim / f"{out.stem}.xml").write_text(mjcf(out.model, collisions))
     path = sim / out.scene

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from dashcad.export import WRITERS
 from dashcad.export import collision as col
-from dashcad.export.simmeshes import visual_meshes, write_mesh_m
+from dashcad.export.simmeshes import Hull, visual_meshes, write_mesh_m
 from dashcad.export.spec import SimOutput
 from dashcad.model.model import Model
 
@@ -30,8 +30,9 @@ def rigid_hulls(models: list[Model], done=()) -> dict[str, col.Result]:
     return col.decompose([col.Job(e, *meshes[e]) for e in extra], None, "hull")
 
 
-def collision_names(results: dict[str, col.Result]) -> dict[str, list[str]]:
-    return {env: [hull_name(env, i) for i in range(len(r.hulls))] for env, r in results.items()}
+def collision_names(results: dict[str, col.Result]) -> dict[str, list[Hull]]:
+    return {env: [Hull(hull_name(env, i), r.flexures[i] if r.flexures else "") for i in range(len(r.hulls))]
+            for env, r in results.items()}
 
 
 def write_meshes(models: list[Model], results: dict[str, col.Result], sim: Path) -> None:

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from dashcad import frames
-from dashcad.export.simmeshes import collision_geoms
+from dashcad.export.simmeshes import Hull, collision_geoms
 from dashcad.export.spec import SimOutput
 from dashcad.export.xmlfmt import num, to_string, vec
 from dashcad.model.model import Inertial, Link, Model, Site
@@ -71,7 +71,7 @@ def joint_limits(model: Model) -> dict[str, tuple[float, float]]:
     return out
 
 
-def urdf(model: Model, collisions: dict[str, list[str]]) -> str:
+def urdf(model: Model, collisions: dict[str, list[Hull]]) -> str:
     """The URDF text; ``collisions``: collision mesh name -> its hull mesh names."""
     root = ET.Element("robot", name=model.name)
     root.append(ET.Comment(NOT_IN_URDF))
@@ -96,7 +96,7 @@ def urdf(model: Model, collisions: dict[str, list[str]]) -> str:
     return to_string(root)
 
 
-def add_link(root: ET.Element, lk: Link, collisions: dict[str, list[str]]) -> None:
+def add_link(root: ET.Element, lk: Link, collisions: dict[str, list[Hull]]) -> None:
     el = ET.SubElement(root, "link", name=lk.name)
     add_inertial(el, lk.inertial)
     for i, v in enumerate(lk.visuals):
@@ -107,7 +107,7 @@ def add_link(root: ET.Element, lk: Link, collisions: dict[str, list[str]]) -> No
     for k, (h, T) in enumerate(collision_geoms(lk, collisions)):
         c = ET.SubElement(el, "collision", name=f"{lk.name}_collision_{k}")
         _origin(c, T)
-        ET.SubElement(ET.SubElement(c, "geometry"), "mesh", filename=f"meshes/collision/{h}.stl")
+        ET.SubElement(ET.SubElement(c, "geometry"), "mesh", filename=f"meshes/collision/{h.mesh}.stl")
 
 
 def add_inertial(el: ET.Element, ine: Inertial) -> None:
@@ -181,7 +181,7 @@ def mesh_files(text: str) -> list[str]:
     return list(dict.fromkeys(m.get("filename", "") for m in ET.fromstring(text).iter("mesh")))
 
 
-def write_urdf(out: SimOutput, collisions: dict[str, list[str]], sim: Path) -> dict[str, str]:
+def write_urdf(out: SimOutput, collisions: dict[str, list[Hull]], sim: Path) -> dict[str, str]:
     (sim / f"{out.stem}.urdf").write_text(urdf(out.model, collisions))
     return {"urdf": f"sim/{out.stem}.urdf"}
 

@@ -32,19 +32,23 @@ INSIDE_TOL_MM = 1e-6  # a point this close to a piece's face counts as on it
 
 @dataclass(frozen=True, eq=False)
 class Piece:
-    """One convex piece: the convex hull of ``points`` (mm)."""
+    """One convex piece: the convex hull of ``points`` (mm). A ``flexure`` piece is part of
+    a compliant joint, named by its group (the links one printed flexure joins; "*": the
+    group of the link that holds it; "": a rigid piece): bent, the flexure compresses, so
+    it does not collide with its own group's pieces."""
 
     name: str
     points: np.ndarray
+    flexure: str = ""
 
     @classmethod
-    def of(cls, name: str, solid: Manifold) -> Piece:
+    def of(cls, name: str, solid: Manifold, flexure: str = "") -> Piece:
         """The piece a convex solid is (its vertices; a non-convex solid becomes its hull,
         which the check then measures)."""
-        return cls(name, arrays(solid)[0])
+        return cls(name, arrays(solid)[0], flexure)
 
     def moved(self, T: np.ndarray) -> Piece:
-        return Piece(self.name, frames.apply(T, self.points))
+        return Piece(self.name, frames.apply(T, self.points), self.flexure)
 
     @cached_property
     def hull(self) -> Manifold:
@@ -95,8 +99,8 @@ class Cover:
     merged: int = field(default=0)  # pieces merged away to meet a budget
 
     @classmethod
-    def of(cls, named: Iterable[tuple[str, Manifold]], note: str = "") -> Cover:
-        return cls(tuple(Piece.of(n, s) for n, s in named if not s.is_empty()), note)
+    def of(cls, named: Iterable[tuple[str, Manifold]], note: str = "", flexure: str = "") -> Cover:
+        return cls(tuple(Piece.of(n, s, flexure) for n, s in named if not s.is_empty()), note)
 
     def __add__(self, other: Cover) -> Cover:
         note = "; ".join(n for n in (self.note, other.note) if n)
@@ -108,6 +112,11 @@ class Cover:
     def moved(self, T: np.ndarray) -> Cover:
         return Cover(tuple(p.moved(T) for p in self.pieces), self.note, self.merged)
 
+    def grouped(self, group: str) -> Cover:
+        """The same pieces, the flexures of the holding link's group ("*") named ``group``."""
+        return Cover(tuple(Piece(p.name, p.points, group) if p.flexure == "*" else p for p in self.pieces),
+                     self.note, self.merged)
+
     def solids(self) -> list[Manifold]:
         return [p.hull for p in self.pieces]
 
@@ -115,19 +124,25 @@ class Cover:
         """Each piece's hull as (vertices, faces), mm."""
         return [arrays(s) for s in self.solids()]
 
+    @property
+    def flexures(self) -> tuple[str, ...]:
+        """Each piece's flexure group ("" for rigid), in :meth:`meshes` order."""
+        return tuple(p.flexure for p in self.pieces)
+
     def pruned(self) -> Cover:
-        """Without the pieces that lie inside another piece (the first of equal ones stays)."""
+        """Without the pieces that lie inside another piece of their kind (the first of
+        equal ones stays; a rigid piece inside a flexure collides where the flexure does not)."""
         keep: list[Piece] = []
         for i, p in enumerate(self.pieces):
-            inside = any(q.contains(p.points) and not (j > i and p.contains(q.points))
+            inside = any(q.flexure == p.flexure and q.contains(p.points) and not (j > i and p.contains(q.points))
                          for j, q in enumerate(self.pieces) if j != i)
             if not inside:
                 keep.append(p)
         return Cover(tuple(keep), self.note, self.merged)
 
     def within(self, budget: int) -> Cover:
-        """At most ``budget`` pieces: merge the pair whose hull adds the least volume over
-        their union, repeatedly."""
+        """At most ``budget`` pieces: merge the pair (of one kind: flexure pieces merge only
+        with flexure pieces) whose hull adds the least volume over their union, repeatedly."""
         pieces = list(self.pieces)
         merged = self.merged
         costs: dict[tuple[int, int], tuple[float, Piece]] = {}
@@ -135,14 +150,18 @@ class Cover:
             best = None
             for i in range(len(pieces)):
                 for j in range(i + 1, len(pieces)):
+                    if pieces[i].flexure != pieces[j].flexure:
+                        continue
                     key = (id(pieces[i]), id(pieces[j]))
                     if key not in costs:
                         both = Piece(f"{pieces[i].name}+{pieces[j].name}",
-                                     np.vstack([pieces[i].points, pieces[j].points]))
+                                     np.vstack([pieces[i].points, pieces[j].points]), pieces[i].flexure)
                         costs[key] = (both.volume - union_volume(pieces[i], pieces[j]), both)
                     cost, both = costs[key]
                     if best is None or cost < best[0] - 1e-9:
                         best = (cost, i, j, both)
+            if best is None:  # one piece of each kind left: the budget cannot mix them
+                break
             _, i, j, both = best
             pieces = [p for k, p in enumerate(pieces) if k not in (i, j)]
             pieces.insert(i, both)

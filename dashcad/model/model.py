@@ -242,6 +242,12 @@ class Model:
     # joint limits' stiffness (MJCF solreflimit: time constant s, damping ratio); None: MuJoCo's default
     limit_solref: tuple[float, float] | None = None
     keyframes: list[Keyframe] = field(default_factory=list)  # named states besides "home"
+    # pairs whose links meet only through a flexure (pieces of one compliant joint that
+    # stand between them): excluded unless both links' flexure pieces are geoms of their
+    # own (:mod:`dashcad.export.contactbits` then keeps the flexure out of its links' contacts)
+    flexure_excludes: list[tuple[str, str]] = field(default_factory=list)
+    # link -> the flexure group that joins it (:mod:`dashcad.export.contactbits`)
+    flexure_groups: dict[str, str] = field(default_factory=dict)
 
     def link(self, name: str) -> Link:
         return next(lk for lk in self.links if lk.name == name)

@@ -314,7 +314,10 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
     excludes = []
     for fid in ALL_FINGERS:
         chain = ["palm"] + [f"{fid}_{k}" for k in FINGER_LINKS]
-        excludes += list(zip(chain[:-1], chain[1:], strict=True)) + [("palm", f"{fid}_proximal")]
+        excludes += list(zip(chain[:-1], chain[1:], strict=True))
+    # the MCP cylinder (base, knuckle and proximal pieces) is one printed flexure that bends
+    flexure_excludes = [("palm", f"{fid}_proximal") for fid in ALL_FINGERS]
+    flexure_groups = {f"{fid}_{k}": fid for fid in ALL_FINGERS for k in ("knuckle", "proximal")}
     materials = {p.soft_material: tuple(p.soft.color), p.rigid_material: tuple(p.rigid_mat.color),
                  "motor": MOTOR_RGBA}
     T_world = frames.from_rotation(R_WORLD_PALM, (0.0, 0.0, 0.0))
@@ -327,7 +330,8 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
                   limit_solref=(p.sim.limit_timeconst_s, 1.0),
                   T_world_root=T_world, timestep_s=p.sim.timestep_s, solver="Newton", transmission=transmission,
                   command_map=cm, sim_command_map=sim_command_map(p, lay.finger, specs, sv, cm),
-                  groups=ALL_FINGERS, group_symbol="f")
+                  groups=ALL_FINGERS, group_symbol="f", flexure_excludes=flexure_excludes,
+                  flexure_groups=flexure_groups)
     statics = dict.fromkeys(ALL_FINGERS, finger_statics(p, lay.finger, specs, ranges, sv))  # four identical fingers
     found = poses.find_poses(model, statics, thumb_position(p), pose_shapes(p, lay))
     return dataclasses.replace(model, keyframes=[Keyframe(k.name, k.qpos_deg, k.ctrl) for k in found])

@@ -78,5 +78,5 @@ def palm_envelope_cover(p: HandParams, lay: HandLayout) -> Cover:
     """The palm link's envelope (the palm with every finger base in its socket) as convex
     pieces; the bases' prisms inside the bosses and the block drop out."""
     base = finger_part.link_cover(lay.finger, "base")
-    placed = [base.moved(lay.palm.T_palm_finger[f]) for f in ALL_FINGERS]
+    placed = [base.moved(lay.palm.T_palm_finger[f]).grouped(f) for f in ALL_FINGERS]
     return sum(placed, palm_part.palm_cover(p, lay.palm)).pruned()

@@ -237,6 +237,14 @@ def creased_prism(fl: FingerLayout, za: float, zb: float,
     return out
 
 
+def mcp_flexure(diameter_mm: float, z0: float, z1: float) -> Cover:
+    """A link's piece of the MCP cylinder: base, knuckle and proximal each hold a piece of
+    the one printed cylinder that bends at the MCP, so the pieces are flexures of the
+    finger's group: bent, they overlap where the printed cylinder compresses, so they do not
+    collide with each other or with the knuckle and proximal pieces, only with the rest."""
+    return Cover.of([("mcp cylinder", cylinder_z(diameter_mm, z0, z1))], flexure="*")
+
+
 def link_cover(fl: FingerLayout, link: str) -> Cover:
     """Convex pieces whose union is :func:`link_outer` (the envelope the collision stands
     for), from the same primitives: the MCP cylinder, the section prism split at the crease
@@ -244,14 +252,14 @@ def link_cover(fl: FingerLayout, link: str) -> Cover:
     p, L = fl.p, fl.length(link)
     d_mcp = p.mcp.diameter_mm
     if link == "base":
-        return Cover.of([("base prism", relieved(fl, link, prism_z(section(fl), 0.0, fl.z_base))),
-                         ("mcp cylinder", cylinder_z(d_mcp, fl.z_base, L))])
+        return (Cover.of([("base prism", relieved(fl, link, prism_z(section(fl), 0.0, fl.z_base)))])
+                + mcp_flexure(d_mcp, fl.z_base, L))
     if link == "knuckle":
-        return Cover.of([("mcp cylinder", cylinder_z(d_mcp, 0.0, L))])
+        return mcp_flexure(d_mcp, 0.0, L)
     if link == "proximal":
         z_cyl = (1.0 - fl.mcp_fwd_at) * p.mcp.height_mm
         pieces = [(name, relieved(fl, link, pc)) for name, pc in creased_prism(fl, z_cyl, L, [(fl.pip, L)])]
-        return Cover.of([("mcp cylinder", cylinder_z(d_mcp, 0.0, z_cyl))] + pieces)
+        return mcp_flexure(d_mcp, 0.0, z_cyl) + Cover.of(pieces)
     if link == "middle":
         return Cover.of(creased_prism(fl, 0.0, L, [(fl.pip, 0.0), (fl.dip, L)]))
     if link == "distal":
