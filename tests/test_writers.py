@@ -115,3 +115,28 @@ def test_writers_in_the_registry_return_their_manifest_entries(tmp_path):
     act = yaml.safe_load((tmp_path / "actuation.yaml").read_text())
     assert act["motors"][0]["finger"] == "g" and act["motors"][0]["coefficients"] == [0.5]
     assert {"mjcf", "urdf", "actuation", "loops"} <= set(WRITERS)
+
+
+def test_flexure_pieces_replace_the_exclude_and_stay_out_of_their_own_links_contacts():
+    import dataclasses
+    model = dataclasses.replace(two_link_model(), excludes=[], flexure_excludes=[("base", "arm")],
+                                flexure_groups={"arm": "hinge"})
+
+    def geoms(collisions):
+        root = ET.fromstring(mjcf(model, collisions))
+        excl = {(e.get("body1"), e.get("body2")) for e in root.iter("exclude")}
+        return excl, {g.get("name"): g for g in root.iter("geom") if g.get("mesh", "").startswith("cube_")}
+    excl, _ = geoms(COLLISIONS)  # no flexure pieces: the pair is excluded
+    assert excl == {("base", "arm")}
+    excl, g = geoms({"cube": [Hull("cube_c0"), Hull("cube_c1", "hinge")]})
+    assert excl == set()
+    assert g["arm_collision_1"].get("class") == "flexure" and g["arm_collision_0"].get("class") == "collision"
+
+    def collide(a, b):
+        ta, aa, tb, ab = (int(g[n].get(k)) for n in (a, b) for k in ("contype", "conaffinity"))
+        return bool(ta & ab or tb & aa)
+    # the hinge's flexure touches neither the links it joins nor itself, and touches the rest
+    assert not collide("arm_collision_1", "arm_collision_0") and not collide("base_collision_1", "arm_collision_1")
+    assert collide("base_collision_0", "arm_collision_1") and collide("base_collision_0", "arm_collision_0")
+    for n in g:  # and the world's default geoms (type 1, affinity 1)
+        assert int(g[n].get("conaffinity")) & 1
