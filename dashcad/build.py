@@ -32,6 +32,7 @@ from dashcad.export.preview import draw_preview
 from dashcad.export.printfiles import write_print
 from dashcad.export.simfiles import write_sim
 from dashcad.faults import checkpoint
+from dashcad.fingerprint import code_fingerprint
 from dashcad.mujoco_env import load_mujoco
 from dashcad.outdir import design_lock, recover, swap_in, temp_folder
 from dashcad.params import Design
@@ -106,7 +107,7 @@ def warm(design: Design, opts: BuildOptions) -> None:
 
 
 def build_key(design: Design, opts: BuildOptions, target: str) -> str:
-    blob = {"dashcad": __version__, "params": design.params_hash, "target": target,
+    blob = {"dashcad": __version__, "code": code_fingerprint(), "params": design.params_hash, "target": target,
             "collision": opts.collision if target == "sim" else None, "preview": opts.preview}
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
 
@@ -202,7 +203,8 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
     result = BuildResult(final, {}, up_to_date=False, notices=notes)
     background: list[painter.Drawing] = []  # the preview, drawn while the sim target is built
     try:
-        manifest = {"dashcad": __version__, "design": design.name, "family": design.family.name,
+        manifest = {"dashcad": __version__, "dashcad_code": code_fingerprint(), "design": design.name,
+                    "family": design.family.name,
                     "params_hash": design.params_hash, "sources": sources,
                     "targets": {}}
         session = design.family.session(design, opts, progress)

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import json
 import zipfile
+from pathlib import Path
 
 import pytest
 import trimesh
 from click.testing import CliRunner
 from conftest import PARAMS, design
 
+import dashcad
 from dashcad.cli import cli
+from dashcad.fingerprint import code_fingerprint, package_fingerprint
 
 
 def run(*args, env=None):
@@ -167,3 +170,28 @@ def test_design_given_as_a_path_outside_params(tmp_path):
             "--only", "print", "-q", "--no-preview")
     assert r.exit_code == 0, r.output
     assert (tmp_path / "out/wide/print/palm.stl").is_file()
+
+
+def test_other_code_rebuilds_what_the_same_parameters_built(v7_print, monkeypatch):
+    import dashcad.build
+    before = json.loads((v7_print / "manifest.json").read_text())
+    assert before["dashcad_code"] == code_fingerprint()
+    monkeypatch.setattr(dashcad.build, "code_fingerprint", lambda: "another-copy")
+    r = run("--params", str(PARAMS), "build", "v7", "--out", str(v7_print.parent), "--only", "print", "-q")
+    assert r.exit_code == 0 and "up to date" not in r.output
+    assert json.loads((v7_print / "manifest.json").read_text())["dashcad_code"] == "another-copy"
+
+
+def test_the_code_fingerprint_follows_the_files_not_their_times_or_caches(tmp_path):
+    import os
+    import shutil
+    pkg = tmp_path / "pkg"
+    shutil.copytree(Path(dashcad.__file__).parent, pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    first = package_fingerprint(pkg)
+    assert first == code_fingerprint()  # the copy is this code
+    (pkg / "__pycache__").mkdir(exist_ok=True)
+    (pkg / "__pycache__" / "x.pyc").write_bytes(b"cache")
+    os.utime(pkg / "build.py", (0, 0))
+    assert package_fingerprint(pkg) == first
+    (pkg / "families/hand/fingertips/extra.py").write_text("# a user's new fingertip shape\n")
+    assert package_fingerprint(pkg) != first

@@ -18,7 +18,6 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from dashcad import __version__
 from dashcad.errors import DashcadError
 from dashcad.mujoco_env import load_mujoco
 
@@ -148,10 +147,11 @@ class DaskExecutor:
 
     def _check_versions(self) -> None:
         versions = self.client.run(_version)
-        wrong = {w: v for w, v in versions.items() if v != __version__}
+        here = _version()
+        wrong = {w: v for w, v in versions.items() if v != here}
         if wrong:
             self.close()
-            raise DashcadError(f"the Dask workers run other dashcad versions: {wrong} (here: {__version__})\n"
+            raise DashcadError(f"the Dask workers run other dashcad code: {wrong} (here: {here})\n"
                                "  fix:  install this dashcad on every worker (pip install -e . from the same commit)")
 
     def map(self, fn: Callable, items: list) -> Iterator[tuple[int, Any]]:
@@ -176,7 +176,8 @@ class DaskExecutor:
 
 def _version() -> str:
     from dashcad import __version__ as v
-    return v
+    from dashcad.fingerprint import code_fingerprint
+    return f"{v} (code {code_fingerprint()})"
 
 
 def executor(kind: str, jobs: int | None, scheduler: str | None = None):

@@ -19,6 +19,7 @@ from dashcad.families.hand.parts import palm as palm_part
 from dashcad.families.hand.parts import rigid
 from dashcad.families.hand.schema import ALL_FINGERS, HandParams
 from dashcad.geometry.cover import Cover
+from dashcad.geometry.memo import exact_key, memoised
 from dashcad.geometry.solid import check
 
 
@@ -74,6 +75,7 @@ def envelope(p: HandParams, name: str, lay: HandLayout | None = None) -> Manifol
     return check(name, hand_parts(p, lay)[name].solid.hull())
 
 
+@memoised(lambda p, lay: (palm_part.palm_inputs(p, lay.palm), exact_key(lay.finger)))
 def palm_envelope_cover(p: HandParams, lay: HandLayout) -> Cover:
     """The palm link's envelope (the palm with every finger base in its socket) as convex
     pieces; the bases' prisms inside the bosses and the block drop out."""

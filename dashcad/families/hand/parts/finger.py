@@ -245,6 +245,7 @@ def mcp_flexure(diameter_mm: float, z0: float, z1: float) -> Cover:
     return Cover.of([("mcp cylinder", cylinder_z(diameter_mm, z0, z1))], flexure="*")
 
 
+@memoised(lambda fl, link: (exact_key(fl), link))
 def link_cover(fl: FingerLayout, link: str) -> Cover:
     """Convex pieces whose union is :func:`link_outer` (the envelope the collision stands
     for), from the same primitives: the MCP cylinder, the section prism split at the crease
