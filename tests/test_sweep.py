@@ -183,3 +183,11 @@ def test_a_worker_that_dies_costs_only_its_design(tmp_path):
     by = {x["name"]: x for x in res.records}
     assert by["v6"]["status"] == "failed" and "died" in by["v6"]["message"]
     assert by["v5"]["status"] == by["v7"]["status"] == "built"
+
+
+def test_progress_rates_read_at_a_glance():
+    from dashcad.cli.progress import per_time
+    assert per_time(400 / 60) == "400/min"  # a hull sweep
+    assert per_time(3.5 / 60, "designs") == "3.5 designs/min"
+    assert per_time(1 / 180, "iterations") == "20.0 iterations/h"  # an evolve iteration every 3 minutes
+    assert per_time(0.0) == "0/min"

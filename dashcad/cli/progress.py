@@ -61,12 +61,24 @@ def built(design, opts, quiet: bool = False, reporter: Reporter | None = None):
         rep.close()
 
 
+def per_time(per_s: float, unit: str = "") -> str:
+    """A rate a person reads at a glance: per minute, with a decimal below ten, per hour
+    below one a minute (an evolve iteration takes minutes)."""
+    unit = f" {unit}" if unit else ""
+    per_min = 60.0 * per_s
+    if per_min >= 10 or per_min == 0:
+        return f"{per_min:.0f}{unit}/min"
+    if per_min >= 1:
+        return f"{per_min:.1f}{unit}/min"
+    return f"{60.0 * per_min:.1f}{unit}/h"
+
+
 class CountBar:
     """Progress of many items (designs of a sweep): a bar with the rate and the time
     left on a terminal, a line every tenth (or every 30 s) otherwise."""
 
-    def __init__(self, label: str, quiet: bool = False):
-        self.label, self.quiet = label, quiet
+    def __init__(self, label: str, quiet: bool = False, unit: str = ""):
+        self.label, self.quiet, self.unit = label, quiet, unit
         self.t0 = time.perf_counter()
         self.tty = sys.stderr.isatty()
         self.last = 0.0
@@ -83,7 +95,7 @@ class CountBar:
         rate = done / elapsed if elapsed > 0 else 0.0
         eta = (total - done) / rate if rate > 0 else 0.0
         states = "  ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
-        text = f"{done}/{total}  {rate * 60:.0f}/min  ETA {_clock(eta)}  {states}"
+        text = f"{done}/{total}  {per_time(rate, self.unit)}  ETA {_clock(eta)}  {states}"
         if self.tty:
             if now - self.last < 0.1 and done < total:
                 return

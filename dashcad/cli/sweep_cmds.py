@@ -178,7 +178,7 @@ def evolve_cmd(obj, more_init, space_ref, init, iterations, seed, step, threshol
     cfg = SweepConfig(out=out, params_dir=_pdir(obj), collision=collision, cache_dir=_cache(cache_dir),
                       score=score or "auto", columns=tuple(p.path for p in space.params))
     ex = executor(kind, jobs, scheduler)
-    bar = CountBar("evolve", quiet)
+    bar = CountBar("evolve", quiet, unit="iterations")
     try:
         with exclusive(out):
             runner = Runner(_with_lock(cfg, ex), ex, families.load_design)
