@@ -10,7 +10,8 @@ import hashlib
 from importlib import metadata
 from pathlib import Path
 
-LIBRARIES = ("manifold3d", "numpy", "mujoco")  # geometry, number formatting, the scene check
+LIBRARIES = ("manifold3d", "numpy", "mujoco", "trimesh", "scipy")  # geometry, numbers, checks, covers' fits
+CODE = {".py", ".js", ".css", ".json", ".yaml"}  # what shapes outputs (not READMEs, editor backups)
 
 
 @functools.cache
@@ -21,11 +22,16 @@ def code_fingerprint() -> str:
 
 
 def package_fingerprint(root: Path) -> str:
-    """A hash of every file under ``root`` (not byte-code caches) by path and content,
-    and of the libraries' versions."""
+    """A hash of the code and data files under ``root`` (by path and content; not byte-code
+    caches, hidden files or docs) and of the libraries' versions."""
     h = hashlib.sha256()
-    for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
-        h.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in sorted(p for p in root.rglob("*") if p.suffix in CODE and p.is_file()
+                       and not any(part.startswith((".", "__pycache__")) for part in p.relative_to(root).parts)):
+        try:
+            data = path.read_bytes()
+        except OSError as e:  # an unreadable file counts as changed, not as a crash
+            data = f"<unreadable: {e.strerror}>".encode()
+        h.update(path.relative_to(root).as_posix().encode() + b"\0" + data + b"\0")
     for lib in LIBRARIES:
         try:
             h.update(f"{lib}={metadata.version(lib)}\0".encode())

@@ -172,14 +172,16 @@ def test_design_given_as_a_path_outside_params(tmp_path):
     assert (tmp_path / "out/wide/print/palm.stl").is_file()
 
 
-def test_other_code_rebuilds_what_the_same_parameters_built(v7_print, monkeypatch):
+def test_other_code_rebuilds_what_the_same_parameters_built(tmp_path, monkeypatch):
     import dashcad.build
-    before = json.loads((v7_print / "manifest.json").read_text())
-    assert before["dashcad_code"] == code_fingerprint()
+    args = ("--params", str(PARAMS), "build", "v7", "--out", str(tmp_path), "--only", "print", "-q")
+    assert run(*args).exit_code == 0
+    assert json.loads((tmp_path / "v7/manifest.json").read_text())["dashcad_code"] == code_fingerprint()
+    assert "up to date" in run(*args).output
     monkeypatch.setattr(dashcad.build, "code_fingerprint", lambda: "another-copy")
-    r = run("--params", str(PARAMS), "build", "v7", "--out", str(v7_print.parent), "--only", "print", "-q")
+    r = run(*args)
     assert r.exit_code == 0 and "up to date" not in r.output
-    assert json.loads((v7_print / "manifest.json").read_text())["dashcad_code"] == "another-copy"
+    assert json.loads((tmp_path / "v7/manifest.json").read_text())["dashcad_code"] == "another-copy"
 
 
 def test_the_code_fingerprint_follows_the_files_not_their_times_or_caches(tmp_path):
@@ -192,6 +194,8 @@ def test_the_code_fingerprint_follows_the_files_not_their_times_or_caches(tmp_pa
     (pkg / "__pycache__").mkdir(exist_ok=True)
     (pkg / "__pycache__" / "x.pyc").write_bytes(b"cache")
     os.utime(pkg / "build.py", (0, 0))
+    assert package_fingerprint(pkg) == first
+    (pkg / "README.swp").write_text("an editor's backup")  # not code
     assert package_fingerprint(pkg) == first
     (pkg / "families/hand/fingertips/extra.py").write_text("# a user's new fingertip shape\n")
     assert package_fingerprint(pkg) != first

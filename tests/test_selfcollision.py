@@ -28,8 +28,8 @@ TOUCH_MM = 0.05
 
 def _all_pairs_model(folder, name: str):
     """The built model with every contact enabled (no excludes, no parent filter, every
-    collision geom type 1 / affinity 1), and a test of whether the built model lets a geom
-    pair pass: its bodies excluded or parent and child, or its contact bits disjoint."""
+    collision geom type 1 / affinity 1), its flexure geoms, and why the built model lets a
+    geom pair pass (:func:`sim_free`)."""
     path = str(folder / f"sim/dash_{name}.xml")
     built = mujoco.MjModel.from_xml_path(path)
     spec = mujoco.MjSpec.from_file(path)
@@ -44,14 +44,17 @@ def _all_pairs_model(folder, name: str):
     m = spec.compile()
     assert m.ngeom == built.ngeom
 
-    def sim_free(g1: int, g2: int) -> bool:
+    def sim_free(g1: int, g2: int) -> str:
+        """Why the built model lets the pair pass ("body": excluded or parent and child,
+        "bits": disjoint contact bits), or "" where it collides them."""
         b1, b2 = built.geom_bodyid[g1], built.geom_bodyid[g2]
         if built.body_parentid[b1] == b2 or built.body_parentid[b2] == b1:
-            return True
+            return "body"
         if tuple(sorted((built.body(b1).name, built.body(b2).name))) in excluded:
-            return True
-        return not (built.geom_contype[g1] & built.geom_conaffinity[g2] or
-                    built.geom_contype[g2] & built.geom_conaffinity[g1])
+            return "body"
+        collide = (built.geom_contype[g1] & built.geom_conaffinity[g2] or
+                   built.geom_contype[g2] & built.geom_conaffinity[g1])
+        return "" if collide else "bits"
     return m, [m.geom(n).id for n in flex], sim_free
 
 
@@ -65,11 +68,8 @@ def _contacts(m, d) -> dict[tuple[int, int], float]:
     return out
 
 
-def _exempt_at_rest(m, d, flex: list[int]) -> tuple[set, set]:
-    """(body pairs that touch at rest: links meeting at a joint plane, geom pairs of a piece
-    of a printed MCP cylinder (flexure pieces joined through pieces touching at rest) and
-    any geom of the links that cylinder joins (palm, knuckle, proximal): bent, the cylinder
-    compresses, which rigid pieces show as overlap)."""
+def _touching_at_rest(m, d) -> set[tuple[int, int]]:
+    """Body pairs that touch at rest: links meeting at a joint plane."""
     mujoco.mj_resetData(m, d)
     mujoco.mj_forward(m, d)
     ft = np.zeros(6)
@@ -77,43 +77,34 @@ def _exempt_at_rest(m, d, flex: list[int]) -> tuple[set, set]:
     for g in range(m.ngeom):
         if m.geom_contype[g] or m.geom_conaffinity[g]:
             geoms.setdefault(int(m.geom_bodyid[g]), []).append(g)
-
-    def touch(a: int, b: int) -> bool:
-        return mujoco.mj_geomDistance(m, d, a, b, 1.0, ft) * 1000.0 <= TOUCH_MM
-    bodies = {(a, b) for a, b in itertools.combinations(sorted(geoms), 2)
-              if any(touch(x, y) for x in geoms[a] for y in geoms[b])}
-    group = {g: {g} for g in flex}
-    for a, b in itertools.combinations(flex, 2):
-        if group[a] is not group[b] and touch(a, b):
-            merged = group[a] | group[b]
-            for g in merged:
-                group[g] = merged
-    # a cylinder's pieces, and each piece against the links the cylinder joins (bent, it
-    # compresses where it meets the prisms above and below); not the middle or distal
-    joined = {g: {int(m.geom_bodyid[x]) for x in group[g]} for g in flex}
-    own = {tuple(sorted((g, h))) for g in flex for h in range(m.ngeom) if int(m.geom_bodyid[h]) in joined[g]}
-    return bodies, own
+    return {(a, b) for a, b in itertools.combinations(sorted(geoms), 2)
+            if any(mujoco.mj_geomDistance(m, d, x, y, 1.0, ft) * 1000.0 <= TOUCH_MM
+                   for x in geoms[a] for y in geoms[b])}
 
 
 def self_penetration(folder, name: str, n: int = 5) -> dict:
     """Per finger: the worst penetration (mm, positive) and where, of the pairs the
-    simulator lets pass and of the pairs it collides."""
+    simulator lets pass ("passes": excluded bodies, parent and child), of the MCP
+    cylinder's pieces against each other and the links they join ("compresses": the
+    contact bits let them overlap, as the printed cylinder compresses when it bends), and
+    of the pairs the simulator collides ("collides"). Body pairs touching at rest are out."""
     m, flex, sim_free = _all_pairs_model(folder, name)
     d = mujoco.MjData(m)
-    rest_bodies, one_cylinder = _exempt_at_rest(m, d, flex)
+    rest = _touching_at_rest(m, d)
+    flex = set(flex)
     report = {}
     for f in FINGERS:
         js = [m.joint(f"{f}_{j}").id for j in FAMS]
-        worst = {"passes": (0.0, None, None), "collides": (0.0, None, None)}
+        worst = {k: (0.0, None, None) for k in ("passes", "compresses", "collides")}
         for q in itertools.product(*[np.linspace(*m.jnt_range[j], n) for j in js]):
             mujoco.mj_resetData(m, d)
             for j, v in zip(js, q, strict=True):
                 d.qpos[m.jnt_qposadr[j]] = v
             for pair, dist in _contacts(m, d).items():
-                bodies = tuple(sorted(int(m.geom_bodyid[g]) for g in pair))
-                if bodies in rest_bodies or pair in one_cylinder:
+                if tuple(sorted(int(m.geom_bodyid[g]) for g in pair)) in rest:
                     continue
-                cls = "passes" if sim_free(*pair) else "collides"
+                why = sim_free(*pair)
+                cls = "collides" if not why else "compresses" if why == "bits" and flex & set(pair) else "passes"
                 if -dist > worst[cls][0]:
                     worst[cls] = (-dist, (m.geom(pair[0]).name, m.geom(pair[1]).name), tuple(np.degrees(q).round(1)))
         report[f] = worst
@@ -142,8 +133,9 @@ def test_nothing_the_simulator_collides_touches_at_rest(sim_root):
 
 def test_palm_and_proximal_collide_except_through_the_mcp_cylinder(sim_root):
     """No palm-proximal exclude: the MCP cylinder's pieces (base, knuckle, proximal) are
-    flexure geoms that touch neither each other nor the knuckle and proximal, and touch
-    everything else (the world, the finger's own middle and distal folding back)."""
+    flexure geoms that touch neither each other nor the knuckle's and proximal's rigid
+    pieces, and touch everything else (the world, the palm, the finger's own middle and
+    distal folding back); the palm's and the proximal's rigid pieces collide."""
     path = str(sim_build("v7", sim_root) / "sim/dash_v7.xml")
     m, spec = mujoco.MjModel.from_xml_path(path), mujoco.MjSpec.from_file(path)
     assert not [e for e in spec.excludes if {e.bodyname1, e.bodyname2} == {"palm", "if_proximal"}]
@@ -154,12 +146,14 @@ def test_palm_and_proximal_collide_except_through_the_mcp_cylinder(sim_root):
         x, y = m.geom(a).id, m.geom(b).id
         return bool(m.geom_contype[x] & m.geom_conaffinity[y] or m.geom_contype[y] & m.geom_conaffinity[x])
     for f in FINGERS:
-        cyl = [n for n in flex if n.startswith((f"{f}_knuckle", f"{f}_proximal"))]
-        assert len(cyl) == 2
-        assert not collide(*cyl) and not collide(cyl[1], f"{f}_proximal_collision_1")
-        assert collide(cyl[1], f"{f}_distal_collision_0") and collide(cyl[1], "palm_collision_0")
-    mine = [n for n in flex if n.startswith("palm")]
-    assert sum(collide(n, "if_proximal_collision_1") for n in mine) == len(FINGERS) - 1
+        knuckle, stub = f"{f}_knuckle_collision_0", f"{f}_proximal_collision_0"
+        assert {knuckle, stub} <= flex and f"{f}_proximal_collision_1" not in flex
+        assert not collide(knuckle, stub) and not collide(stub, f"{f}_proximal_collision_1")
+        assert collide(stub, f"{f}_distal_collision_0") and collide(stub, "palm_collision_0")
+        assert collide("palm_collision_0", f"{f}_proximal_collision_1")  # the rigid pieces
+    bases = sorted(n for n in flex if n.startswith("palm"))
+    # each base's cylinder piece keeps out of its own proximal's prisms only
+    assert sum(collide(n, "if_proximal_collision_1") for n in bases) == len(FINGERS) - 1
 
 
 def test_the_grid_is_measured_for_every_finger(v7_report):
@@ -171,3 +165,13 @@ def test_the_grid_is_measured_for_every_finger(v7_report):
 def test_no_pair_the_simulator_lets_pass_penetrates_more_than_1mm(report):
     worst = max(r["passes"][0] for r in report.values())
     assert worst <= 1.0, {f: r["passes"] for f, r in report.items()}
+
+
+def test_the_mcp_cylinder_compresses_by_less_than_its_radius(report, request):
+    """The pairs the contact bits let overlap are the bent cylinder's pieces: their overlap
+    must stay a compression of the cylinder (under its radius), not a pass-through."""
+    from conftest import design
+    name = request.node.callspec.params["report"]
+    radius = design(name).params.finger.mcp.diameter_mm / 2
+    worst = max(r["compresses"][0] for r in report.values())
+    assert 0.0 < worst <= radius, {f: r["compresses"] for f, r in report.items()}

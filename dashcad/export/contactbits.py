@@ -19,7 +19,7 @@ from dashcad.export.simmeshes import Hull, collision_geoms
 from dashcad.model.model import Link, Model
 
 WORLD, RIGID = 1, 2
-MAX_GROUPS = 15  # two bits each above the world and rigid bits, in MuJoCo's 32
+MAX_GROUPS = 14  # two bits each above the world and rigid bits: bits 0-29 (MuJoCo's ints are signed)
 
 
 def hull_kind(model: Model, lk: Link, h: Hull) -> tuple[str, str]:

@@ -17,22 +17,33 @@ count it chose then.
 
 from __future__ import annotations
 
+import contextlib
 import os
 
-_STATE: dict[str, int] = {}
+_STATE: dict[str, int] = {}  # "done" once the kernel has started
 
 
 def serial() -> None:
     """Fix the kernel to one thread (once per process; a no-op where CPU affinity cannot
-    be set, e.g. macOS, whose builds then are not guaranteed byte-identical)."""
+    be set, e.g. macOS or a sandbox that forbids it, whose builds then are not guaranteed
+    byte-identical). Both the calling thread and the process's main thread are pinned
+    while the kernel starts, so an import from another thread works too."""
     if _STATE or not hasattr(os, "sched_setaffinity"):
         return
+    _STATE["done"] = 1
     from manifold3d import Manifold
-    cpus = os.sched_getaffinity(0)
+    threads = sorted({0, os.getpid()})
     try:
-        os.sched_setaffinity(0, {min(cpus)})
+        saved = {t: os.sched_getaffinity(t) for t in threads}
+        for t, cpus in saved.items():
+            os.sched_setaffinity(t, {min(cpus)})
+    except OSError:
+        return
+    try:
         cube = Manifold.cube((1.0, 1.0, 1.0))
-        _STATE["first_tris"] = (cube - cube.translate((0.5, 0.5, 0.5))).num_tri()
+        (cube - cube.translate((0.5, 0.5, 0.5))).num_tri()
     finally:
-        os.sched_setaffinity(0, cpus)
+        for t, cpus in saved.items():
+            with contextlib.suppress(OSError):  # nothing better to do: it stays on one CPU
+                os.sched_setaffinity(t, cpus)
 
