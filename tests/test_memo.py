@@ -78,3 +78,28 @@ def test_the_geometry_kernel_starts_no_threads_so_bytes_do_not_depend_on_the_sch
     threads, cpus = map(int, out.stdout.split())
     assert threads == 1
     assert cpus == len(os.sched_getaffinity(0))  # the other CPUs are given back
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="thread count read from /proc")
+def test_the_kernel_stays_on_one_thread_when_dashcad_is_imported_off_the_main_thread():
+    script = (
+        "import os, threading\n"
+        "t = threading.Thread(target=lambda: __import__('dashcad')); t.start(); t.join()\n"
+        "from manifold3d import Manifold\n"
+        "a = Manifold.sphere(10, 256)\n"
+        "assert (a - a.translate((5, 0, 0))).num_tri() > 10000\n"
+        "print(len(os.listdir('/proc/self/task')))\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert int(out.stdout) == 1
+
+
+def test_importing_dashcad_where_cpu_affinity_is_forbidden_still_works():
+    script = (
+        "import os\n"
+        "def forbidden(*a):\n"
+        "    raise PermissionError(1, 'Operation not permitted')\n"
+        "os.sched_setaffinity = forbidden\n"
+        "import dashcad\n"
+        "print('ok')\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
