@@ -64,12 +64,18 @@ def test_a_fingertip_change_reuses_the_palm_and_a_finger_section_change_does_not
     assert wider is not v7 and solid_hash(wider) != solid_hash(v7)
 
 
+IMPORTS = {"main thread": "import dashcad\n",
+           "another thread": "import threading\n"
+                             "t = threading.Thread(target=lambda: __import__('dashcad')); t.start(); t.join()\n"}
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="thread count read from /proc")
-def test_the_geometry_kernel_starts_no_threads_so_bytes_do_not_depend_on_the_schedule():
+@pytest.mark.parametrize("where", sorted(IMPORTS))
+def test_the_geometry_kernel_starts_no_threads_so_bytes_do_not_depend_on_the_schedule(where):
     # manifold3d's parallel sorts order equal keys by the thread schedule (a flat face then
     # comes out triangulated the other way); importing dashcad fixes the kernel to one thread
     script = (
-        "import os, dashcad\n"
+        "import os\n" + IMPORTS[where] +
         "from manifold3d import Manifold\n"
         "a = Manifold.sphere(10, 256)\n"
         "assert (a - a.translate((5, 0, 0))).num_tri() > 10000\n"
@@ -78,19 +84,6 @@ def test_the_geometry_kernel_starts_no_threads_so_bytes_do_not_depend_on_the_sch
     threads, cpus = map(int, out.stdout.split())
     assert threads == 1
     assert cpus == len(os.sched_getaffinity(0))  # the other CPUs are given back
-
-
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="thread count read from /proc")
-def test_the_kernel_stays_on_one_thread_when_dashcad_is_imported_off_the_main_thread():
-    script = (
-        "import os, threading\n"
-        "t = threading.Thread(target=lambda: __import__('dashcad')); t.start(); t.join()\n"
-        "from manifold3d import Manifold\n"
-        "a = Manifold.sphere(10, 256)\n"
-        "assert (a - a.translate((5, 0, 0))).num_tri() > 10000\n"
-        "print(len(os.listdir('/proc/self/task')))\n")
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
-    assert int(out.stdout) == 1
 
 
 def test_importing_dashcad_where_cpu_affinity_is_forbidden_still_works():
