@@ -78,7 +78,7 @@ class Result:
     note: str = ""
     excess_pct: float = 0.0
     fit: Fit | None = None  # the hulls against the envelope
-    flexures: tuple[str, ...] = ()  # per hull: its flexure group, "" if rigid (construct only; empty: none)
+    flexures: tuple[str, ...] = ()  # per hull: its flexure group, "" if rigid (construct; empty: all rigid)
 
 
 def coacd_version() -> str:
@@ -429,7 +429,7 @@ def construct(jobs: list[Job], covers_cfg, fits: FitCache | None = None
             f", {cover.merged} merged to the budget" if cover.merged else "")
         note += f"; {cover.note}" if cover.note else ""
         accepted[job.name] = Result(job.name, cover.meshes(), "construct", time.perf_counter() - t0, False, note,
-                                    fit=checked.fit, flexures=cover.flexures if any(cover.flexures) else ())
+                                    fit=checked.fit, flexures=cover.flexures)
     return accepted, rejected
 
 

@@ -50,7 +50,7 @@ def _joint_attrs(j) -> dict[str, str]:
 
 
 def mjcf(model: Model, collisions: dict[str, list[Hull]]) -> str:
-    """The MJCF text; ``collisions``: collision mesh name -> its hull mesh names (assets)."""
+    """The MJCF text; ``collisions``: collision mesh name -> its hulls (mesh assets, flexure groups)."""
     return to_string(mjcf_tree(model, collisions))
 
 
@@ -62,8 +62,8 @@ def mjcf_tree(model: Model, collisions: dict[str, list[Hull]]) -> ET.Element:
                   solver=model.solver, cone="elliptic", impratio="10")
     families = joint_families(model)
     flexures = {lk.name for lk in model.links if has_flexures(lk, collisions)}
-    bits = contact_bits(model, collisions)
-    add_defaults(root, model, families, bool(flexures))
+    bits = contact_bits(model, collisions)  # empty without flexures
+    add_defaults(root, model, families, bool(bits))
     add_assets(root, model, collisions)
     world = ET.SubElement(root, "worldbody")
     bodies: dict[str, ET.Element] = {}

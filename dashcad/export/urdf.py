@@ -72,7 +72,8 @@ def joint_limits(model: Model) -> dict[str, tuple[float, float]]:
 
 
 def urdf(model: Model, collisions: dict[str, list[Hull]]) -> str:
-    """The URDF text; ``collisions``: collision mesh name -> its hull mesh names."""
+    """The URDF text; ``collisions``: collision mesh name -> its hulls (URDF has no flexure
+    groups: every hull is a plain collision mesh)."""
     root = ET.Element("robot", name=model.name)
     root.append(ET.Comment(NOT_IN_URDF))
     mj = ET.SubElement(root, "mujoco")

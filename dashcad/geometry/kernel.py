@@ -18,32 +18,32 @@ count it chose then.
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 
-_STATE: dict[str, int] = {}  # "done" once the kernel has started
 
-
+@functools.cache  # once per process
 def serial() -> None:
     """Fix the kernel to one thread (once per process; a no-op where CPU affinity cannot
     be set, e.g. macOS or a sandbox that forbids it, whose builds then are not guaranteed
     byte-identical). Both the calling thread and the process's main thread are pinned
     while the kernel starts, so an import from another thread works too."""
-    if _STATE or not hasattr(os, "sched_setaffinity"):
+    if not hasattr(os, "sched_setaffinity"):
         return
-    _STATE["done"] = 1
     from manifold3d import Manifold
-    threads = sorted({0, os.getpid()})
     try:
-        saved = {t: os.sched_getaffinity(t) for t in threads}
-        for t, cpus in saved.items():
-            os.sched_setaffinity(t, {min(cpus)})
+        saved = {t: os.sched_getaffinity(t) for t in sorted({0, os.getpid()})}
     except OSError:
         return
     try:
+        for t, cpus in saved.items():
+            os.sched_setaffinity(t, {min(cpus)})
         cube = Manifold.cube((1.0, 1.0, 1.0))
         (cube - cube.translate((0.5, 0.5, 0.5))).num_tri()
-    finally:
+    except OSError:
+        pass  # affinity forbidden: the kernel picks its own thread count
+    finally:  # whatever was pinned gets its CPUs back
         for t, cpus in saved.items():
-            with contextlib.suppress(OSError):  # nothing better to do: it stays on one CPU
+            with contextlib.suppress(OSError):
                 os.sched_setaffinity(t, cpus)
 
