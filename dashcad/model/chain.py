@@ -5,6 +5,8 @@ position computed here is the tip the simulator sees (tests compare them)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from dashcad.model.model import Model
@@ -35,32 +37,53 @@ def _cross_matrices(axis) -> tuple[np.ndarray, np.ndarray]:
     return K, K @ K
 
 
+@dataclass(frozen=True)
+class Chain:
+    """A serial chain read from a model once: per link, its fixed transform from the parent
+    and (for a hinge) its axis' cross matrices, so many evaluations of the same chain (a
+    search) pay the model lookups once."""
+
+    steps: tuple[tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None], ...]
+
+    @classmethod
+    def of(cls, model: Model, link: str) -> Chain:
+        return cls(tuple((lk.T_parent_link[:3, :3], lk.T_parent_link[:3, 3],
+                          None if lk.joint is None else _cross_matrices(lk.joint.axis))
+                         for lk in chain_to(model, link)))
+
+    def frames(self, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """See :func:`fk_frames`."""
+        q = np.atleast_2d(np.asarray(q_rad, dtype=float))
+        n = q.shape[0]
+        R = np.repeat(np.eye(3)[None], n, axis=0)
+        p = np.zeros((n, 3))
+        for i, (rot, shift, axis) in enumerate(self.steps):
+            p = p + _times(R, shift)
+            R = _times(R, rot)
+            if axis is not None:
+                K, K2 = axis
+                s, c = np.sin(q[:, i])[:, None, None], np.cos(q[:, i])[:, None, None]
+                R = R + s * _times(R, K) + (1 - c) * _times(R, K2)
+        return R, p
+
+    def points(self, point_mm, q_rad: np.ndarray) -> np.ndarray:
+        """See :func:`fk_points`."""
+        R, p = self.frames(q_rad)
+        return p + _times(R, np.asarray(point_mm, dtype=float))
+
+
 def fk_frames(model: Model, link: str, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``link``'s frames in the root frame for joint samples ``q_rad`` (n, len(chain))
     ordered root to tip: rotations (n, 3, 3) and origins (n, 3) in mm, so a point x of the
     link is at R x + p. Hinge joints only. Each joint's rotation is applied as
     R + sin q (R K) + (1 - cos q) (R K^2): 2-D products only."""
-    chain = chain_to(model, link)
-    q = np.atleast_2d(np.asarray(q_rad, dtype=float))
-    n = q.shape[0]
-    R = np.repeat(np.eye(3)[None], n, axis=0)
-    p = np.zeros((n, 3))
-    for i, lk in enumerate(chain):
-        T = lk.T_parent_link
-        p = p + _times(R, T[:3, 3])
-        R = _times(R, T[:3, :3])
-        if lk.joint is not None:
-            K, K2 = _cross_matrices(lk.joint.axis)
-            s, c = np.sin(q[:, i])[:, None, None], np.cos(q[:, i])[:, None, None]
-            R = R + s * _times(R, K) + (1 - c) * _times(R, K2)
-    return R, p
+    return Chain.of(model, link).frames(q_rad)
 
 
 def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarray:
     """Positions (n, 3) in the root frame, mm, of ``point_mm`` (in ``link``'s frame) for
     joint samples ``q_rad`` (n, len(chain)) ordered root to tip (see :func:`fk_frames`)."""
-    R, p = fk_frames(model, link, q_rad)
-    return p + _times(R, np.asarray(point_mm, dtype=float))
+    return Chain.of(model, link).points(point_mm, q_rad)
 
 
 def _times(R: np.ndarray, M: np.ndarray) -> np.ndarray:

@@ -340,9 +340,17 @@ def hand_model(p: HandParams, name: str, lay: HandLayout | None = None, parts: d
 def pose_shapes(p: HandParams, lay: HandLayout) -> poses.Shapes:
     """The convex pieces the pose search keeps apart: a finger's middle and distal links
     (link frames) and the palm with the finger bases (the palm link's frame)."""
-    links = {link: [frames.apply(T_link_segment(lay, link), pc.points)
-                    for pc in finger_part.link_cover(lay.finger, link).pieces] for link in ("middle", "distal")}
-    return poses.Shapes.of(links, [pc.points for pc in palm_envelope_cover(p, lay).pieces])
+    links = {link: link_pose_pieces(lay.finger, link, T_link_segment(lay, link)) for link in ("middle", "distal")}
+    palm = [pc.points for pc in palm_envelope_cover(p, lay).pieces]
+    return poses.Shapes(links, poses.Placed.of(poses.with_planes(palm)))
+
+
+@memoised(lambda fl, link, T: (finger_part.outer_inputs(fl, link), exact_key(T)), shared=True)
+def link_pose_pieces(fl: FingerLayout, link: str, T_link_segment: np.ndarray) -> poses.Placed:
+    """A finger link's construction cover in its link frame, as the pose search takes it
+    (shared by every design with the same link)."""
+    cover = finger_part.link_cover(fl, link)
+    return poses.Placed.of(poses.with_planes([frames.apply(T_link_segment, pc.points) for pc in cover.pieces]))
 
 
 def hand_statics(p: HandParams, lay: HandLayout) -> poses.FingerStatics:

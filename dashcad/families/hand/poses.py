@@ -32,7 +32,7 @@ import manifold3d
 import numpy as np
 
 from dashcad.errors import DashcadError
-from dashcad.model.chain import fk_frames, fk_points
+from dashcad.model.chain import Chain
 
 POSES = ("home", "curl", "fist", "spread", "pinch")
 FAMS = ("mcp_side", "mcp_fwd", "pip", "dip")
@@ -99,16 +99,16 @@ class Pose:
 
 @dataclass(frozen=True)
 class Shapes:
-    """What the search keeps apart, as convex pieces (vertices, face planes; mm): the
-    collision of each finger link it moves (link frames) and of the palm link (palm frame)."""
+    """What the search keeps apart, as convex pieces (mm): the collision of each finger
+    link it moves (link frames) and of the palm link (palm frame)."""
 
-    links: dict[str, list[tuple[np.ndarray, np.ndarray]]]  # "middle", "distal"
-    palm: list[tuple[np.ndarray, np.ndarray]]
+    links: dict[str, Placed]  # "middle", "distal"
+    palm: Placed
 
-    @classmethod
-    def of(cls, links: dict[str, list[np.ndarray]], palm: list[np.ndarray]) -> Shapes:
-        return cls({k: [(v, hull_planes(v)) for v in vs] for k, vs in links.items()},
-                   [(v, hull_planes(v)) for v in palm])
+
+def with_planes(pieces: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Convex pieces' vertices with their face planes (:func:`hull_planes`)."""
+    return [(v, hull_planes(v)) for v in pieces]
 
 
 def find_poses(model, statics: dict[str, FingerStatics], thumb_xy: tuple[float, float],
@@ -117,10 +117,11 @@ def find_poses(model, statics: dict[str, FingerStatics], thumb_xy: tuple[float, 
     per finger (see :meth:`FingerStatics.tensions`). Along its path from rest a finger
     stops short of the palm (its middle and distal links), the thumb short of the palm
     and of the fingertips it comes to."""
+    kin = Kinematics(model)
     fingers = tuple(statics)
     rest = {f: np.zeros(3) for f in fingers}
     curl = {f: np.array([0.0, 0.0, 1.0]) for f in fingers}
-    fist = {f: _short_of_contact(model, statics, shapes, f, np.array([0.0, 1.0, 1.0]), shapes.palm)
+    fist = {f: _short_of_contact(kin, statics, shapes, f, np.array([0.0, 1.0, 1.0]), shapes.palm)
             for f in fingers if f != "th"}
     mid_x = model.link("mf_knuckle").T_parent_link[0, 3]
     spread = dict(rest)
@@ -128,30 +129,49 @@ def find_poses(model, statics: dict[str, FingerStatics], thumb_xy: tuple[float, 
         if f in ("th", "mf"):
             continue
         s = statics[f]
-        away = np.sign(model.link(f"{f}_knuckle").T_parent_link[0, 3] - mid_x) * _side_sign(model, f)
+        away = np.sign(model.link(f"{f}_knuckle").T_parent_link[0, 3] - mid_x) * _side_sign(kin, f)
         spread[f] = np.array([s.hi_rad[0] if away > 0 else s.lo_rad[0], 0.0, 0.0])
     pinch = dict(rest)
-    found = {f: _pinch(model, statics["th"], statics[f], f) for f in ("if", "mf", "rf")}
+    found = {f: _pinch(kin, statics["th"], statics[f], f) for f in ("if", "mf", "rf")}
     opposed = min(found, key=lambda f: (max(found[f][2], TOUCH_MM), _base_gap(model, f, thumb_xy)))
     pinch["th"], pinch[opposed] = found[opposed][:2]
-    pinch["th"] = _short_of_contact(model, statics, shapes, "th", pinch["th"],
-                                    shapes.palm + _placed(model, statics, shapes, opposed, pinch[opposed]))
-    fingertips = [pc for f in ("if", "mf", "rf") for pc in _placed(model, statics, shapes, f, fist[f])]
-    fist["th"] = _short_of_contact(model, statics, shapes, "th", _thumb_onto(model, statics, fist),
-                                   shapes.palm + fingertips)
+    pinch["th"] = _short_of_contact(kin, statics, shapes, "th", pinch["th"],
+                                    shapes.palm + _placed(kin, statics, shapes, opposed, pinch[opposed]))
+    fingertips = [_placed(kin, statics, shapes, f, fist[f]) for f in ("if", "mf", "rf")]
+    fist["th"] = _short_of_contact(kin, statics, shapes, "th", _thumb_onto(kin, statics, fist),
+                                   sum(fingertips, shapes.palm))
     return [_pose(model, statics, name, x) for name, x in
             (("curl", curl), ("fist", fist), ("spread", spread), ("pinch", pinch))]
 
 
 def tip_mm(model, finger: str, q: np.ndarray) -> np.ndarray:
-    site = next(s for s in model.sites if s.name == f"{finger}_tip")
-    return fk_points(model, site.link, site.pos_mm, q)
+    """Finger's tip site in the palm frame (n, 3) mm for joint samples q (n, 4)."""
+    return Kinematics(model).tip(finger, q)
 
 
-def _side_sign(model, finger: str) -> float:
+class Kinematics:
+    """A model's chains and fingertip sites, read once for a search (forward kinematics
+    by :class:`dashcad.model.chain.Chain`)."""
+
+    def __init__(self, model):
+        self.model = model
+        self.sites = {s.name: s for s in model.sites}
+        self.chains: dict[str, Chain] = {}
+
+    def chain(self, link: str) -> Chain:
+        if link not in self.chains:
+            self.chains[link] = Chain.of(self.model, link)
+        return self.chains[link]
+
+    def tip(self, finger: str, q: np.ndarray) -> np.ndarray:
+        site = self.sites[f"{finger}_tip"]
+        return self.chain(site.link).points(site.pos_mm, q)
+
+
+def _side_sign(kin: Kinematics, finger: str) -> float:
     """+1 if a positive mcp_side angle moves the finger's tip toward +x of the palm."""
     q = np.array([[0.0, 0, 0, 0], [0.1, 0, 0, 0]])
-    p = tip_mm(model, finger, q)
+    p = kin.tip(finger, q)
     return float(np.sign(p[1, 0] - p[0, 0]))
 
 
@@ -159,75 +179,92 @@ def _base_gap(model, finger: str, thumb_xy: tuple[float, float]) -> float:
     return abs(model.link(f"{finger}_knuckle").T_parent_link[0, 3] - thumb_xy[0])
 
 
-def _pinch(model, th: FingerStatics, fs: FingerStatics, opposed: str) -> tuple[np.ndarray, np.ndarray, float]:
+def _pinch(kin: Kinematics, th: FingerStatics, fs: FingerStatics, opposed: str) -> tuple[np.ndarray, np.ndarray, float]:
     """Thumb and finger coordinates that bring the two tips together, and the tips'
     distance (mm) there: the best of a grid over both, refined. The opposed finger keeps its side angle at
     zero (the thumb's side swing aims it; a curled finger's tip lies near its side axis,
     where turning it would only push it into its neighbour)."""
     gt, gf = th.grid(9), fs.grid(9)
     gf = gf[gf[:, 0] == 0.0]
-    pt, pf = tip_mm(model, "th", th.q(th.tensions(gt))), tip_mm(model, opposed, fs.q(fs.tensions(gf)))
+    pt, pf = kin.tip("th", th.q(th.tensions(gt))), kin.tip(opposed, fs.q(fs.tensions(gf)))
     d = np.linalg.norm(pt[:, None, :] - pf[None, :, :], axis=-1)
     i, j = np.unravel_index(np.argmin(d), d.shape)
     lo = np.r_[th.x_bounds[0], fs.x_bounds[0][1:]]
     hi = np.r_[th.x_bounds[1], fs.x_bounds[1][1:]]
 
-    def split(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x = np.clip(np.atleast_2d(x), lo, hi)
-        return x[:, :3], np.column_stack([np.zeros(len(x)), x[:, 3:]])
+    def cost(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        pa = kin.tip("th", th.q(th.tensions(a)))
+        pb = kin.tip(opposed, fs.q(fs.tensions(np.column_stack([np.zeros(len(b)), b]))))
+        return np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=-1)
 
-    def cost(x: np.ndarray) -> np.ndarray:
-        a, b = split(x)
-        pa = tip_mm(model, "th", th.q(th.tensions(a)))
-        pb = tip_mm(model, opposed, fs.q(fs.tensions(b)))
-        return np.linalg.norm(pa - pb, axis=1)
+    x, f = pattern_search(cost, np.r_[gt[i], gf[j][1:]], (hi - lo) / 16, lo, hi, split=3)
+    return x[:3], np.r_[0.0, x[3:]], f
 
-    x, f = pattern_search(cost, np.r_[gt[i], gf[j][1:]], (hi - lo) / 16, lo, hi)
-    a, b = split(x)
-    return a[0], b[0], f
+
+def _stencil(d: int) -> np.ndarray:
+    """Every move of -1, 0 or +1 along each of d axes, (3^d, d), the last axis fastest."""
+    if d == 0:
+        return np.zeros((1, 0))
+    return np.stack(np.meshgrid(*[(-1.0, 0.0, 1.0)] * d, indexing="ij"), axis=-1).reshape(-1, d)
 
 
 def pattern_search(cost, x0: np.ndarray, step: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                   tol: float = 1e-5, max_iter: int = 400) -> tuple[np.ndarray, float]:
+                   tol: float = 1e-5, max_iter: int = 400, split: int | None = None) -> tuple[np.ndarray, float]:
     """Minimise a vectorised ``cost`` ((m, d) -> (m,)) inside the box [lo, hi] by compass
     search on the full 3^d stencil: move to the stencil's best point while it improves,
     halve the step when none does, stop when every step is below ``tol`` times the box.
-    Deterministic; one batched evaluation per iteration."""
+    Deterministic; one batched evaluation per iteration.
+
+    With ``split`` = k the cost takes the first k coordinates and the others apart,
+    ((p, k), (q, d - k)) -> (p, q), every pair: for a cost that couples two parts only
+    through what each computes, each part is then computed once per move of its own
+    (3^k + 3^(d-k) evaluations per iteration instead of 3^d)."""
     d = len(x0)
-    stencil = np.stack(np.meshgrid(*[(-1.0, 0.0, 1.0)] * d, indexing="ij"), axis=-1).reshape(-1, d)
+    k = d if split is None else split
+    sa, sb = _stencil(k), _stencil(d - k)
+
+    def evaluate(ca: np.ndarray, cb: np.ndarray) -> np.ndarray:
+        if split is not None:
+            return np.asarray(cost(ca, cb)).ravel()
+        return np.asarray(cost(np.hstack([np.repeat(ca, len(cb), axis=0), np.tile(cb, (len(ca), 1))])))
+
     x = np.clip(np.asarray(x0, dtype=float), lo, hi)
-    best = float(cost(x[None])[0])
+    best = float(evaluate(x[None, :k], x[None, k:])[0])
     h = np.asarray(step, dtype=float)
     for _ in range(max_iter):
         if (h <= tol * (hi - lo)).all():
             break
-        cand = np.clip(x + stencil * h, lo, hi)
-        c = cost(cand)
-        k = int(np.argmin(c))
-        if c[k] < best:
-            x, best = cand[k], float(c[k])
+        ca = np.clip(x[:k] + sa * h[:k], lo[:k], hi[:k])
+        cb = np.clip(x[k:] + sb * h[k:], lo[k:], hi[k:])
+        c = evaluate(ca, cb)
+        j = int(np.argmin(c))
+        if c[j] < best:
+            x, best = np.r_[ca[j // len(cb)], cb[j % len(cb)]], float(c[j])
         else:
             h = h / 2
     return x, best
 
 
-def _thumb_onto(model, statics: dict[str, FingerStatics], x: dict) -> np.ndarray:
+def _thumb_onto(kin: Kinematics, statics: dict[str, FingerStatics], x: dict) -> np.ndarray:
     """The thumb's coordinates that bring its tip closest to the other fingers' tips."""
     th = statics["th"]
-    tips = np.vstack([tip_mm(model, f, s.q(s.tensions(x[f]))) for f, s in statics.items() if f != "th"])
+    tips = np.vstack([kin.tip(f, s.q(s.tensions(x[f]))) for f, s in statics.items() if f != "th"])
     g = th.grid(9)
-    pt = tip_mm(model, "th", th.q(th.tensions(g)))
+    pt = kin.tip("th", th.q(th.tensions(g)))
     d = np.linalg.norm(pt[:, None, :] - tips[None, :, :], axis=-1).min(axis=1)
     return g[int(np.argmin(d))]
 
 
 @dataclass(frozen=True)
 class Placed:
-    """Convex pieces in one frame: their vertices stacked, and each piece's face planes
-    (n . x + c <= 0 inside) and box, grown by the depth that counts as overlap."""
+    """Convex pieces in one frame, stacked: their vertices, their face planes
+    (n . x + c <= 0 inside), where each piece's rows start, and each piece's box grown by
+    the depth that counts as overlap."""
 
     points: np.ndarray  # (n, 3)
-    planes: tuple[np.ndarray, ...]
+    point_starts: np.ndarray  # (pieces,) first row of each piece in points
+    planes: np.ndarray  # (m, 4)
+    plane_starts: np.ndarray  # (pieces,) first row of each piece in planes
     lo: np.ndarray  # (pieces, 3)
     hi: np.ndarray
     tol_mm: float
@@ -235,24 +272,37 @@ class Placed:
     @classmethod
     def of(cls, pieces: list[tuple[np.ndarray, np.ndarray]], tol_mm: float = 0.05) -> Placed:
         if not pieces:
-            return cls(np.zeros((0, 3)), (), np.zeros((0, 3)), np.zeros((0, 3)), tol_mm)
-        return cls(np.vstack([v for v, _ in pieces]), tuple(eq for _, eq in pieces),
-                   np.array([v.min(axis=0) for v, _ in pieces]) - tol_mm,
-                   np.array([v.max(axis=0) for v, _ in pieces]) + tol_mm, tol_mm)
+            z = np.zeros((0, 3))
+            return cls(z, np.zeros(0, dtype=np.int64), np.zeros((0, 4)), np.zeros(0, dtype=np.int64), z, z, tol_mm)
+        return cls.stacked(np.vstack([v for v, _ in pieces]), _starts([len(v) for v, _ in pieces]),
+                           np.vstack([eq for _, eq in pieces]), _starts([len(eq) for _, eq in pieces]), tol_mm)
+
+    @classmethod
+    def stacked(cls, points, point_starts, planes, plane_starts, tol_mm: float) -> Placed:
+        lo = np.minimum.reduceat(points, point_starts, axis=0) - tol_mm
+        hi = np.maximum.reduceat(points, point_starts, axis=0) + tol_mm
+        return cls(points, point_starts, planes, plane_starts, lo, hi, tol_mm)
+
+    def moved(self, R: np.ndarray, o: np.ndarray) -> Placed:
+        """The same pieces moved rigidly: x -> R x + o."""
+        n = self.planes[:, :3] @ R.T
+        return Placed.stacked(self.points @ R.T + o, self.point_starts,
+                              np.column_stack([n, self.planes[:, 3] - n @ o]), self.plane_starts, self.tol_mm)
+
+    def __add__(self, other: Placed) -> Placed:
+        if not len(self.lo):
+            return other
+        if not len(other.lo):
+            return self
+        return Placed(np.vstack([self.points, other.points]),
+                      np.r_[self.point_starts, other.point_starts + len(self.points)],
+                      np.vstack([self.planes, other.planes]),
+                      np.r_[self.plane_starts, other.plane_starts + len(self.planes)],
+                      np.vstack([self.lo, other.lo]), np.vstack([self.hi, other.hi]), self.tol_mm)
 
 
-def pieces_overlap(a: Placed, b: Placed) -> bool:
-    """Whether a vertex of one set of convex pieces lies inside a piece of the other,
-    deeper than that set's ``tol_mm`` behind every face plane of the piece."""
-    if not a.planes or not b.planes:
-        return False
-    for src, dst in ((a, b), (b, a)):
-        pts = src.points[((src.points > dst.lo.min(axis=0)) & (src.points < dst.hi.max(axis=0))).all(axis=1)]
-        near = ((pts[:, None, :] > dst.lo[None]) & (pts[:, None, :] < dst.hi[None])).all(axis=2)  # (points, pieces)
-        for k in np.flatnonzero(near.any(axis=0)):  # only pieces with vertices within their box
-            if _any_inside(pts[near[:, k]], dst.planes[k], dst.tol_mm):
-                return True
-    return False
+def _starts(sizes: list[int]) -> np.ndarray:
+    return np.r_[0, np.cumsum(sizes)[:-1]].astype(np.int64)
 
 
 def _any_inside(pts: np.ndarray, eq: np.ndarray, tol_mm: float, chunk: int = 32) -> bool:
@@ -268,6 +318,26 @@ def _any_inside(pts: np.ndarray, eq: np.ndarray, tol_mm: float, chunk: int = 32)
     return True
 
 
+def pieces_overlap(a: Placed, b: Placed) -> bool:
+    """Whether a vertex of one set of convex pieces lies inside a piece of the other,
+    deeper than that set's ``tol_mm`` behind every face plane of the piece. Only pieces
+    whose boxes meet are compared, and only the vertices within the other's box."""
+    if not len(a.lo) or not len(b.lo):
+        return False
+    for src, dst in ((a, b), (b, a)):
+        meet = ((src.lo[:, None] < dst.hi[None]) & (src.hi[:, None] > dst.lo[None])).all(axis=2)
+        if not meet.any():
+            continue
+        ends = np.r_[src.point_starts[1:], len(src.points)]
+        plane_ends = np.r_[dst.plane_starts[1:], len(dst.planes)]
+        for k in np.flatnonzero(meet.any(axis=0)):
+            pts = np.vstack([src.points[src.point_starts[i]:ends[i]] for i in np.flatnonzero(meet[:, k])])
+            pts = pts[((pts > dst.lo[k]) & (pts < dst.hi[k])).all(axis=1)]
+            if len(pts) and _any_inside(pts, dst.planes[dst.plane_starts[k]:plane_ends[k]], dst.tol_mm):
+                return True
+    return False
+
+
 def hull_planes(pts: np.ndarray) -> np.ndarray:
     """Face planes (m, 4) of the convex hull of points, rows (n, c) with unit outward n and
     n . x + c <= 0 inside (one row per flat face: coplanar triangles share one)."""
@@ -280,27 +350,23 @@ def hull_planes(pts: np.ndarray) -> np.ndarray:
     return planes[np.sort(first)]
 
 
-def _placed(model, statics: dict[str, FingerStatics], shapes: Shapes, f: str, x: np.ndarray,
-            links: tuple[str, ...] = ("distal",)) -> list[tuple[np.ndarray, np.ndarray]]:
+def _placed(kin: Kinematics, statics: dict[str, FingerStatics], shapes: Shapes, f: str, x: np.ndarray,
+            links: tuple[str, ...] = ("distal",)) -> Placed:
     """A finger's pieces of ``links`` in the palm frame at search coordinates x."""
     q = statics[f].q(statics[f].tensions(x))
-    out = []
+    out = Placed.of([])
     for link in links:
-        R, o = (a[0] for a in fk_frames(model, f"{f}_{link}", q))
-        for v, eq in shapes.links[link]:
-            n = eq[:, :3] @ R.T
-            out.append((v @ R.T + o, np.column_stack([n, eq[:, 3] - n @ o])))
+        R, o = (a[0] for a in kin.chain(f"{f}_{link}").frames(q))
+        out = out + shapes.links[link].moved(R, o)
     return out
 
 
-def _short_of_contact(model, statics: dict[str, FingerStatics], shapes: Shapes, f: str, x: np.ndarray,
-                      fixed: list[tuple[np.ndarray, np.ndarray]], steps: int = 14) -> np.ndarray:
+def _short_of_contact(kin: Kinematics, statics: dict[str, FingerStatics], shapes: Shapes, f: str,
+                      x: np.ndarray, against: Placed, steps: int = 14) -> np.ndarray:
     """Finger f's coordinates x, or x scaled back toward rest (bisection) until its middle
-    and distal links overlap none of the ``fixed`` pieces (palm frame)."""
-    against = Placed.of(fixed)
-
+    and distal links overlap none of the pieces ``against`` (palm frame)."""
     def overlaps(s: float) -> bool:
-        return pieces_overlap(Placed.of(_placed(model, statics, shapes, f, s * x, ("middle", "distal"))), against)
+        return pieces_overlap(_placed(kin, statics, shapes, f, s * x, ("middle", "distal")), against)
 
     x = np.asarray(x, dtype=float)
     if not overlaps(1.0):

@@ -110,19 +110,26 @@ def relief_groove(fl: FingerLayout, ch: Channel, link: str) -> Manifold | None:
     return box(ch.x - r, ch.x + r, -out, ch.y, z0, z1)
 
 
-def _channels(fl: FingerLayout, link: str, length: float) -> list[Manifold]:
-    """The channel pieces inside one link, in its segment frame."""
-    start = fl.link_start(link)
-    r = fl.channel_r
-    cuts = []
+def channel_cuts(fl: FingerLayout, link: str) -> tuple[tuple[Channel, float, float | None], ...]:
+    """The channels inside one link, in its segment frame: (channel, z of the bore's top,
+    z of its knot hole or None where the channel runs on into the next link)."""
+    start, length, r = fl.link_start(link), fl.length(link), fl.channel_r
+    out = []
     for ch in fl.channels:
         anchor = ch.z_anchor - start  # local
         if anchor < -r:
             continue  # this channel ended in an earlier link
-        top = min(length + 1.0, anchor + r)
+        out.append((ch, min(length + 1.0, anchor + r), anchor if anchor <= length else None))
+    return tuple(out)
+
+
+def _channels(fl: FingerLayout, link: str) -> list[Manifold]:
+    """The channel pieces inside one link, in its segment frame."""
+    cuts = []
+    for ch, top, knot in channel_cuts(fl, link):
         cuts.append(channel_bore(fl, ch, -1.0, top))
-        if anchor <= length:
-            cuts.append(knot_hole(fl, ch, anchor))
+        if knot is not None:
+            cuts.append(knot_hole(fl, ch, knot))
         groove = relief_groove(fl, ch, link)
         if groove is not None:
             cuts.append(groove)
@@ -158,25 +165,45 @@ def link_outer(fl: FingerLayout, link: str) -> Manifold:
     raise ValueError(link)
 
 
-@memoised(lambda fl, link, cavities=True: (exact_key(fl), link, cavities))
+def envelope_inputs(fl: FingerLayout, link: str) -> Hashable:
+    """Everything a link's envelope depends on: the finger's section, MCP, creases and
+    tendon settings, the fingertip's for the distal only (not the other phalanges' lengths)
+    and its own length."""
+    shape = replace(fl.p, proximal_length_mm=0.0, middle_length_mm=0.0, distal_length_mm=0.0)
+    tip = None
+    if link == "distal":
+        tip = fingertips.get(fl.p.fingertip.shape).end
+    else:
+        shape = replace(shape, fingertip=None)
+    creases = tuple(replace(c, z_mm=0.0) for c in fl.creases)
+    return exact_key((link, shape, fl.length(link), fl.mcp_fwd_at, creases, fl.nozzle_mm, tip))
+
+
+def link_inputs(fl: FingerLayout, link: str, cavities: bool = True) -> Hashable:
+    """Everything :func:`link_solid` reads: the envelope's inputs, the MCP planes its
+    reliefs and grooves are cut from, and its channel cuts in its own frame; not the other
+    phalanges' lengths, so a link recurs in every design that has it (a sweep builds each
+    distinct phalanx once)."""
+    cuts = [(ch.name, ch.x, ch.y, top, knot) for ch, top, knot in channel_cuts(fl, link)] if cavities else []
+    return exact_key((outer_inputs(fl, link), cavities, cuts))
+
+
+def outer_inputs(fl: FingerLayout, link: str) -> Hashable:
+    """Everything :func:`link_outer` and :func:`link_cover` read: the envelope's inputs and
+    the MCP planes the reliefs are cut from."""
+    return exact_key((envelope_inputs(fl, link), fl.z_base, fl.z_side, fl.z_fwd, fl.z_mcp_top))
+
+
+@memoised(link_inputs, shared=True)
 def link_solid(fl: FingerLayout, link: str, cavities: bool = True) -> Manifold:
     """One link in its segment frame; ``cavities=False`` leaves the channels filled (the
     envelope used for collision: internal channels never touch anything)."""
     outer = link_outer(fl, link)
-    solid = difference(outer, _channels(fl, link, fl.length(link))) if cavities else outer
+    solid = difference(outer, _channels(fl, link)) if cavities else outer
     return check(f"finger {link}", solid)
 
 
-def envelope_inputs(fl: FingerLayout, link: str) -> Hashable:
-    """Everything a link's envelope depends on: the finger's section, MCP, creases, tip
-    and tendon settings (not the other phalanges' lengths) and its own length."""
-    shape = replace(fl.p, proximal_length_mm=0.0, middle_length_mm=0.0, distal_length_mm=0.0)
-    creases = tuple(replace(c, z_mm=0.0) for c in fl.creases)
-    return exact_key((link, shape, fl.length(link), fl.mcp_fwd_at, creases, fl.nozzle_mm,
-                      fingertips.get(fl.p.fingertip.shape).end))
-
-
-@memoised(envelope_inputs, shared=True)
+@memoised(outer_inputs, shared=True)
 def link_envelope(fl: FingerLayout, link: str) -> Manifold:
     """A link without its channels, for its collision mesh only. Shared by every design
     whose link has the same shape (a phalanx of the same length); it must not feed a
@@ -245,7 +272,7 @@ def mcp_flexure(diameter_mm: float, z0: float, z1: float) -> Cover:
     return Cover.of([("mcp cylinder", cylinder_z(diameter_mm, z0, z1))], flexure="*")
 
 
-@memoised(lambda fl, link: (exact_key(fl), link))
+@memoised(outer_inputs, shared=True)
 def link_cover(fl: FingerLayout, link: str) -> Cover:
     """Convex pieces whose union is :func:`link_outer` (the envelope the collision stands
     for), from the same primitives: the MCP cylinder, the section prism split at the crease
