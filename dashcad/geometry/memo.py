@@ -32,7 +32,7 @@ def exact_key(obj: Any) -> Hashable:
     if isinstance(obj, np.ndarray):
         return ("a", obj.dtype.str, obj.shape, obj.tobytes())
     if dataclasses.is_dataclass(obj):
-        return (type(obj).__qualname__,) + tuple(exact_key(getattr(obj, f.name)) for f in dataclasses.fields(obj))
+        return _dataclass_key(obj)
     if isinstance(obj, tuple | list):
         return (type(obj).__name__,) + tuple(exact_key(v) for v in obj)
     if isinstance(obj, dict):
@@ -40,6 +40,26 @@ def exact_key(obj: Any) -> Hashable:
     if callable(obj):
         return ("c", id(obj))
     raise TypeError(f"no exact key for {type(obj).__name__}")
+
+
+_KEYS: OrderedDict[int, tuple[Any, Hashable]] = OrderedDict()
+KEYS_KEPT = 256
+
+
+def _dataclass_key(obj: Any) -> Hashable:
+    """A dataclass's key; a frozen one's is kept (with the object, so its id stays its
+    own) for the next key that holds it: one design's parameters and layout are keyed by
+    many builders."""
+    frozen = type(obj).__dataclass_params__.frozen
+    kept = _KEYS.get(id(obj)) if frozen else None
+    if kept is not None and kept[0] is obj:
+        return kept[1]
+    key = (type(obj).__qualname__,) + tuple(exact_key(getattr(obj, f.name)) for f in dataclasses.fields(obj))
+    if frozen:
+        _KEYS[id(obj)] = (obj, key)
+        if len(_KEYS) > KEYS_KEPT:
+            _KEYS.popitem(last=False)
+    return key
 
 
 @dataclasses.dataclass

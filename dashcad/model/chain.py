@@ -39,17 +39,23 @@ def _cross_matrices(axis) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class Chain:
-    """A serial chain read from a model once: per link, its fixed transform from the parent
-    and (for a hinge) its axis' cross matrices, so many evaluations of the same chain (a
-    search) pay the model lookups once."""
+    """A serial chain read from a model once, so many evaluations of the same chain (a
+    search) pay the model lookups once: per link, its offset from the parent and one
+    matrix, the fixed rotation R0 for a fixed link, [R0 | R0 K | R0 K^2] (3, 9) for a
+    hinge, so a hinge's rotation R R0 (I + sin q K + (1 - cos q) K^2) is one product."""
 
-    steps: tuple[tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None], ...]
+    steps: tuple[tuple[np.ndarray, np.ndarray], ...]
 
     @classmethod
     def of(cls, model: Model, link: str) -> Chain:
-        return cls(tuple((lk.T_parent_link[:3, :3], lk.T_parent_link[:3, 3],
-                          None if lk.joint is None else _cross_matrices(lk.joint.axis))
-                         for lk in chain_to(model, link)))
+        steps = []
+        for lk in chain_to(model, link):
+            rot = lk.T_parent_link[:3, :3]
+            if lk.joint is not None:
+                K, K2 = _cross_matrices(lk.joint.axis)
+                rot = np.hstack([rot, rot @ K, rot @ K2])
+            steps.append((lk.T_parent_link[:3, 3], rot))
+        return cls(tuple(steps))
 
     def frames(self, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """See :func:`fk_frames`."""
@@ -57,13 +63,14 @@ class Chain:
         n = q.shape[0]
         R = np.repeat(np.eye(3)[None], n, axis=0)
         p = np.zeros((n, 3))
-        for i, (rot, shift, axis) in enumerate(self.steps):
+        for i, (shift, M) in enumerate(self.steps):
             p = p + _times(R, shift)
-            R = _times(R, rot)
-            if axis is not None:
-                K, K2 = axis
+            B = _times(R, M)
+            if M.shape[1] == 3:
+                R = B
+            else:
                 s, c = np.sin(q[:, i])[:, None, None], np.cos(q[:, i])[:, None, None]
-                R = R + s * _times(R, K) + (1 - c) * _times(R, K2)
+                R = B[:, :, :3] + s * B[:, :, 3:6] + (1 - c) * B[:, :, 6:]
         return R, p
 
     def points(self, point_mm, q_rad: np.ndarray) -> np.ndarray:
@@ -87,10 +94,10 @@ def fk_points(model: Model, link: str, point_mm, q_rad: np.ndarray) -> np.ndarra
 
 
 def _times(R: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """R (n, 3, 3) times one matrix (3, 3) or vector (3,): a single 2-D product (numpy's
+    """R (n, 3, 3) times one matrix (3, k) or vector (3,): a single 2-D product (numpy's
     broadcast matmul of small stacked matrices is several times slower)."""
     n = len(R)
-    return (R.reshape(-1, 3) @ M).reshape((n, 3, 3) if M.ndim == 2 else (n, 3))
+    return (R.reshape(-1, 3) @ M).reshape((n, 3, M.shape[1]) if M.ndim == 2 else (n, 3))
 
 
 def fk_grid_points(model: Model, link: str, point_mm, axes_rad: list[np.ndarray]) -> np.ndarray:

@@ -132,7 +132,11 @@ def find_poses(model, statics: dict[str, FingerStatics], thumb_xy: tuple[float, 
         away = np.sign(model.link(f"{f}_knuckle").T_parent_link[0, 3] - mid_x) * _side_sign(kin, f)
         spread[f] = np.array([s.hi_rad[0] if away > 0 else s.lo_rad[0], 0.0, 0.0])
     pinch = dict(rest)
-    found = {f: _pinch(kin, statics["th"], statics[f], f) for f in ("if", "mf", "rf")}
+    found = {}
+    for f in sorted(("if", "mf", "rf"), key=lambda f: _base_gap(model, f, thumb_xy)):
+        found[f] = _pinch(kin, statics["th"], statics[f], f)
+        if found[f][2] <= TOUCH_MM:
+            break  # touched: no finger with its base farther from the thumb's is chosen
     opposed = min(found, key=lambda f: (max(found[f][2], TOUCH_MM), _base_gap(model, f, thumb_xy)))
     pinch["th"], pinch[opposed] = found[opposed][:2]
     pinch["th"] = _short_of_contact(kin, statics, shapes, "th", pinch["th"],

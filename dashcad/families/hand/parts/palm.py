@@ -70,14 +70,20 @@ def palm_inputs(p: HandParams, lay: PalmLayout, cavities: bool = True) -> tuple:
                        lay.T_palm_finger, lay.passages, lay.bolts)), cavities)
 
 
+@memoised(lambda p, lay: palm_inputs(p, lay, False))
+def palm_body(p: HandParams, lay: PalmLayout) -> Manifold:
+    """The block and the socket bosses: the palm's envelope (its sockets are filled by the
+    finger bases, it has no passages), and what the cavities are cut from."""
+    return check("palm", union([block(p)] + bosses(p, lay)))
+
+
 @memoised(palm_inputs)
 def palm(p: HandParams, lay: PalmLayout, cavities: bool = True) -> Manifold:
     pa = p.palm
-    body = union([block(p)] + bosses(p, lay))
-    sockets = [transform(socket(p), lay.T_palm_finger[f]) for f in ("th", "if", "mf", "rf")]
-    if not cavities:  # the envelope: sockets filled by the finger bases, no passages
-        return check("palm", body)
-    cuts = list(sockets)
+    body = palm_body(p, lay)
+    if not cavities:
+        return body
+    cuts = [transform(socket(p), lay.T_palm_finger[f]) for f in ("th", "if", "mf", "rf")]
     cuts += [cylinder_between(s.a, s.b, 2 * s.radius) for s in lay.passages]
     # round elbows where a thumb passage turns from -z to -y
     for s in lay.passages:
