@@ -180,6 +180,8 @@ def profile_text(profile: dict[str, str]) -> str:
 
 
 def bed_bytes(bed: Bed) -> bytes:
+    """The bed's 3MF, deflated at level 1: every build writes its beds, and level 6 took
+    three times as long (40 against 14 ms for v7's) for files a fifth smaller."""
     files = [("[Content_Types].xml", CONTENT_TYPES), ("_rels/.rels", RELS), ("3D/3dmodel.model", model_xml(bed)),
              ("Metadata/Slic3r_PE_model.config", model_config_xml(bed))]
     if bed.profile:
@@ -191,7 +193,7 @@ def bed_bytes(bed: Bed) -> bytes:
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
             info.create_system = 3
-            z.writestr(info, text.encode("utf-8"), compresslevel=6)
+            z.writestr(info, text.encode("utf-8"), compresslevel=1)
     return buf.getvalue()
 
 

@@ -45,24 +45,31 @@ class Chain:
     hinge, so a hinge's rotation R R0 (I + sin q K + (1 - cos q) K^2) is one product."""
 
     steps: tuple[tuple[np.ndarray, np.ndarray], ...]
+    links: tuple[str, ...] = ()  # the link each step ends in
 
     @classmethod
     def of(cls, model: Model, link: str) -> Chain:
-        steps = []
+        steps, names = [], []
         for lk in chain_to(model, link):
             rot = lk.T_parent_link[:3, :3]
             if lk.joint is not None:
                 K, K2 = _cross_matrices(lk.joint.axis)
                 rot = np.hstack([rot, rot @ K, rot @ K2])
             steps.append((lk.T_parent_link[:3, 3], rot))
-        return cls(tuple(steps))
+            names.append(lk.name)
+        return cls(tuple(steps), tuple(names))
 
     def frames(self, q_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """See :func:`fk_frames`."""
+        return self.frames_each(q_rad)[-1]
+
+    def frames_each(self, q_rad: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The frames (R, p) of every link along the chain (:attr:`links`), root to tip."""
         q = np.atleast_2d(np.asarray(q_rad, dtype=float))
         n = q.shape[0]
         R = np.repeat(np.eye(3)[None], n, axis=0)
         p = np.zeros((n, 3))
+        out = []
         for i, (shift, M) in enumerate(self.steps):
             p = p + _times(R, shift)
             B = _times(R, M)
@@ -71,7 +78,8 @@ class Chain:
             else:
                 s, c = np.sin(q[:, i])[:, None, None], np.cos(q[:, i])[:, None, None]
                 R = B[:, :, :3] + s * B[:, :, 3:6] + (1 - c) * B[:, :, 6:]
-        return R, p
+            out.append((R, p))
+        return out
 
     def points(self, point_mm, q_rad: np.ndarray) -> np.ndarray:
         """See :func:`fk_points`."""

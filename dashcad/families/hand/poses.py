@@ -358,10 +358,12 @@ def _placed(kin: Kinematics, statics: dict[str, FingerStatics], shapes: Shapes, 
             links: tuple[str, ...] = ("distal",)) -> Placed:
     """A finger's pieces of ``links`` in the palm frame at search coordinates x."""
     q = statics[f].q(statics[f].tensions(x))
+    chain = kin.chain(f"{f}_{links[-1]}")  # the links lie along one chain, the last the deepest
+    frames = dict(zip(chain.links, chain.frames_each(q), strict=True))
     out = Placed.of([])
     for link in links:
-        R, o = (a[0] for a in kin.chain(f"{f}_{link}").frames(q))
-        out = out + shapes.links[link].moved(R, o)
+        R, o = frames[f"{f}_{link}"]
+        out = out + shapes.links[link].moved(R[0], o[0])
     return out
 
 
