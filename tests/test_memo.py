@@ -64,6 +64,20 @@ def test_a_fingertip_change_reuses_the_palm_and_a_finger_section_change_does_not
     assert wider is not v7 and solid_hash(wider) != solid_hash(v7)
 
 
+def test_a_phalanx_is_built_once_whatever_the_other_phalanges_and_the_fingertip(tmp_path):
+    """A link's memo key names what the link reads: another distal length or fingertip gets
+    the very same base, knuckle, proximal and middle solids back (and covers), a new distal."""
+    from dashcad.families.hand.layout import hand_layout
+    from dashcad.families.hand.parts.finger import link_cover, link_solid
+    (tmp_path / "d33.yaml").write_text("schema_version: 1\nextends: v7\n"
+                                       "finger: {distal_length_mm: 33, fingertip: {thickness_mm: 10.0}}\n")
+    memo.clear()
+    a, b = (hand_layout(load_design(n, PARAMS).params).finger for n in ("v7", str(tmp_path / "d33.yaml")))
+    for link in ("base", "knuckle", "proximal", "middle"):
+        assert link_solid(b, link) is link_solid(a, link) and link_cover(b, link) is link_cover(a, link), link
+    assert solid_hash(link_solid(b, "distal")) != solid_hash(link_solid(a, "distal"))
+
+
 IMPORTS = {"main thread": "import dashcad\n",
            "another thread": "import threading\n"
                              "t = threading.Thread(target=lambda: __import__('dashcad')); t.start(); t.join()\n"}

@@ -136,6 +136,32 @@ def test_pattern_search_finds_a_box_constrained_minimum():
     assert np.allclose(x, [0.3, -1.0, 0.7], atol=1e-6) and f == pytest.approx(4.0, abs=1e-9)
 
 
+def test_pattern_search_split_evaluates_the_same_stencil_by_parts():
+    """A cost coupling two parts only through what each computes (a distance between two
+    points, each moved by its own coordinates): searched whole or split, the same steps and
+    the same minimum, and the split search asks each part for 3^k points, never 3^d."""
+    lo, hi = np.array([0.0, 0.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0, 1.0])
+    asked = []
+
+    def a_point(a):
+        return np.column_stack([a[:, 0] ** 2, a[:, 1]])
+
+    def b_point(b):
+        return np.column_stack([0.5 + 0.3 * b[:, 0], 0.2 * b[:, 1] ** 3 + 0.4])
+
+    def whole(x):
+        return np.linalg.norm(a_point(x[:, :2]) - b_point(x[:, 2:]), axis=1)
+
+    def split(a, b):
+        asked.append((len(a), len(b)))
+        return np.linalg.norm(a_point(a)[:, None] - b_point(b)[None], axis=-1)
+    x0, step = np.array([0.9, 0.1, -0.8, 0.7]), (hi - lo) / 8
+    xw, fw = poses.pattern_search(whole, x0, step, lo, hi, tol=1e-7)
+    xs, fs = poses.pattern_search(split, x0, step, lo, hi, tol=1e-7, split=2)
+    assert np.array_equal(xw, xs) and fw == fs and fw < 1e-5
+    assert max(asked) == (9, 9)
+
+
 def test_pieces_overlap_only_past_the_tolerance_and_through_every_plane():
     """A spike against a many-faced convex piece (more planes than one chunk): they
     overlap when the spike's tip is 0.1 mm inside, not when it is 0.1 mm outside or only
