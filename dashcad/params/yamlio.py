@@ -10,9 +10,11 @@ and :data:`MAX_NODES` values. Numbers follow YAML 1.2 as well as 1.1: ``1e-06`` 
 
 from __future__ import annotations
 
+import copy
 import os
 import re
 import stat
+from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
@@ -125,13 +127,31 @@ def _syntax(e: yaml.YAMLError, shown: str) -> Problem:
                     "fix the syntax near that line (indentation, a missing ':' or an unclosed quote or bracket)", line)
 
 
+_PARSED: OrderedDict[tuple[str, str], tuple[Any, dict[KeyPath, int], list[Problem]]] = OrderedDict()
+PARSED_KEPT = 64
+
+
 def load_yaml(path: Path, shown: str) -> tuple[Any, dict[KeyPath, int], list[Problem]]:
     """Parse ``path``; return (data, {key path: 1-based line}, problems).
 
-    ``shown`` is how the file is named in messages (usually relative to the cwd)."""
+    ``shown`` is how the file is named in messages (usually relative to the cwd). The file
+    is read every time; the last few texts' parses are kept (by the text itself), so the
+    templates a sweep's designs all extend are parsed once per process, and each caller
+    gets its own copy of the data."""
     text, problems = read_text(path, shown)
     if text is None:
         return None, {}, problems
+    key = (shown, text)
+    if key not in _PARSED:
+        _PARSED[key] = _parse(text, shown)
+        if len(_PARSED) > PARSED_KEPT:
+            _PARSED.popitem(last=False)
+    _PARSED.move_to_end(key)
+    data, lines, problems = _PARSED[key]
+    return copy.deepcopy(data), dict(lines), list(problems)
+
+
+def _parse(text: str, shown: str) -> tuple[Any, dict[KeyPath, int], list[Problem]]:
     problems = _check_events(text, shown)
     if problems:
         return None, {}, problems
