@@ -42,24 +42,41 @@ def exact_key(obj: Any) -> Hashable:
     raise TypeError(f"no exact key for {type(obj).__name__}")
 
 
-_KEYS: OrderedDict[int, tuple[Any, Hashable]] = OrderedDict()
-KEYS_KEPT = 256
+class ByIdentity:
+    """Values computed from objects, kept with the objects themselves and found by their
+    identity (an object kept cannot give its id to another), the least recently used
+    dropped past ``maxsize``: for what is costly to compute from immutable objects that
+    are not hashable (solids, arrays) or slow to hash (parameter trees)."""
+
+    def __init__(self, maxsize: int):
+        self.maxsize = maxsize
+        self.store: OrderedDict[tuple[int, ...], tuple[tuple, Any]] = OrderedDict()
+
+    def get(self, objs: tuple, compute: Callable[[], Any], keep: bool = True) -> Any:
+        """The value computed from ``objs`` (computed now unless kept); ``keep=False``
+        computes without keeping (objects that may still change)."""
+        key = tuple(id(o) for o in objs)
+        kept = self.store.get(key)
+        if kept is not None and all(a is b for a, b in zip(kept[0], objs, strict=True)):
+            self.store.move_to_end(key)
+            return kept[1]
+        value = compute()
+        if keep:
+            self.store[key] = (objs, value)
+            if len(self.store) > self.maxsize:
+                self.store.popitem(last=False)
+        return value
+
+
+# one design's parameters and layout are keyed by many builders
+_KEYS = ByIdentity(256)
 
 
 def _dataclass_key(obj: Any) -> Hashable:
-    """A dataclass's key; a frozen one's is kept (with the object, so its id stays its
-    own) for the next key that holds it: one design's parameters and layout are keyed by
-    many builders."""
-    frozen = type(obj).__dataclass_params__.frozen
-    kept = _KEYS.get(id(obj)) if frozen else None
-    if kept is not None and kept[0] is obj:
-        return kept[1]
-    key = (type(obj).__qualname__,) + tuple(exact_key(getattr(obj, f.name)) for f in dataclasses.fields(obj))
-    if frozen:
-        _KEYS[id(obj)] = (obj, key)
-        if len(_KEYS) > KEYS_KEPT:
-            _KEYS.popitem(last=False)
-    return key
+    """A dataclass's key; a frozen one's is kept for the next key that holds it."""
+    def key() -> Hashable:
+        return (type(obj).__qualname__,) + tuple(exact_key(getattr(obj, f.name)) for f in dataclasses.fields(obj))
+    return _KEYS.get((obj,), key, keep=type(obj).__dataclass_params__.frozen)
 
 
 @dataclasses.dataclass

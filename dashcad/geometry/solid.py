@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from collections import OrderedDict
-
 import numpy as np
 from manifold3d import Error, Manifold
 
 from dashcad.errors import GeometryError
 from dashcad.frames import to_manifold
+from dashcad.geometry.memo import ByIdentity
 
 
 def check(name: str, solid: Manifold, bodies: int = 1) -> Manifold:
@@ -28,8 +27,8 @@ def check(name: str, solid: Manifold, bodies: int = 1) -> Manifold:
     return solid
 
 
-_ARRAYS: OrderedDict[int, tuple[Manifold, tuple[np.ndarray, np.ndarray]]] = OrderedDict()
-ARRAYS_KEPT = 64
+_ARRAYS = ByIdentity(64)  # solid -> its arrays
+_SOLIDS_OF = ByIdentity(64)  # read-only arrays -> their solid
 
 
 def canonical_order(vertices: np.ndarray, faces: np.ndarray, *per_face: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -54,17 +53,12 @@ def arrays(solid: Manifold) -> tuple[np.ndarray, np.ndarray]:
     """(vertices float64 (n, 3), faces int64 (m, 3)) in :func:`canonical_order`, read-only.
     The last few solids' arrays are kept, so a part's mesh is extracted once however many
     writers ask."""
-    kept = _ARRAYS.get(id(solid))
-    if kept is not None and kept[0] is solid:
-        _ARRAYS.move_to_end(id(solid))
-        return kept[1]
-    mesh = solid.to_mesh64()
-    v, f = canonical_order(mesh.vert_properties[:, :3], mesh.tri_verts)
-    v.flags.writeable = f.flags.writeable = False
-    _ARRAYS[id(solid)] = (solid, (v, f))
-    if len(_ARRAYS) > ARRAYS_KEPT:
-        _ARRAYS.popitem(last=False)
-    return v, f
+    def extract() -> tuple[np.ndarray, np.ndarray]:
+        mesh = solid.to_mesh64()
+        v, f = canonical_order(mesh.vert_properties[:, :3], mesh.tri_verts)
+        v.flags.writeable = f.flags.writeable = False
+        return v, f
+    return _ARRAYS.get((solid,), extract)
 
 
 def to_trimesh(solid: Manifold):
@@ -73,26 +67,17 @@ def to_trimesh(solid: Manifold):
     return trimesh.Trimesh(vertices=v, faces=f, process=False)
 
 
-_SOLIDS_OF: OrderedDict[tuple[int, int], tuple[np.ndarray, np.ndarray, Manifold]] = OrderedDict()
-
-
 def from_arrays(vertices, faces) -> Manifold:
     """A solid from (vertices, faces). For the read-only arrays :func:`arrays` returns,
     the solid is kept with them (the same mesh is not rebuilt for each use)."""
     from manifold3d import Mesh
-    key = (id(vertices), id(faces))
-    kept = _SOLIDS_OF.get(key)
-    if kept is not None and kept[0] is vertices and kept[1] is faces:
-        _SOLIDS_OF.move_to_end(key)
-        return kept[2]
-    m = Manifold(Mesh(vert_properties=np.asarray(vertices, dtype=np.float32),
-                      tri_verts=np.asarray(faces, dtype=np.uint32)))
-    if isinstance(vertices, np.ndarray) and isinstance(faces, np.ndarray) and not (
-            vertices.flags.writeable or faces.flags.writeable):
-        _SOLIDS_OF[key] = (vertices, faces, m)
-        if len(_SOLIDS_OF) > ARRAYS_KEPT:
-            _SOLIDS_OF.popitem(last=False)
-    return m
+
+    def build() -> Manifold:
+        return Manifold(Mesh(vert_properties=np.asarray(vertices, dtype=np.float32),
+                             tri_verts=np.asarray(faces, dtype=np.uint32)))
+    frozen = isinstance(vertices, np.ndarray) and isinstance(faces, np.ndarray) and not (
+        vertices.flags.writeable or faces.flags.writeable)
+    return _SOLIDS_OF.get((vertices, faces), build, keep=frozen)
 
 
 def transform(solid: Manifold, T: np.ndarray) -> Manifold:

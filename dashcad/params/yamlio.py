@@ -11,10 +11,10 @@ and :data:`MAX_NODES` values. Numbers follow YAML 1.2 as well as 1.1: ``1e-06`` 
 from __future__ import annotations
 
 import copy
+import functools
 import os
 import re
 import stat
-from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
@@ -127,10 +127,6 @@ def _syntax(e: yaml.YAMLError, shown: str) -> Problem:
                     "fix the syntax near that line (indentation, a missing ':' or an unclosed quote or bracket)", line)
 
 
-_PARSED: OrderedDict[tuple[str, str], tuple[Any, dict[KeyPath, int], list[Problem]]] = OrderedDict()
-PARSED_KEPT = 64
-
-
 def load_yaml(path: Path, shown: str) -> tuple[Any, dict[KeyPath, int], list[Problem]]:
     """Parse ``path``; return (data, {key path: 1-based line}, problems).
 
@@ -141,16 +137,11 @@ def load_yaml(path: Path, shown: str) -> tuple[Any, dict[KeyPath, int], list[Pro
     text, problems = read_text(path, shown)
     if text is None:
         return None, {}, problems
-    key = (shown, text)
-    if key not in _PARSED:
-        _PARSED[key] = _parse(text, shown)
-        if len(_PARSED) > PARSED_KEPT:
-            _PARSED.popitem(last=False)
-    _PARSED.move_to_end(key)
-    data, lines, problems = _PARSED[key]
+    data, lines, problems = _parse(text, shown)
     return copy.deepcopy(data), dict(lines), list(problems)
 
 
+@functools.lru_cache(maxsize=64)
 def _parse(text: str, shown: str) -> tuple[Any, dict[KeyPath, int], list[Problem]]:
     problems = _check_events(text, shown)
     if problems:

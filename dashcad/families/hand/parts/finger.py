@@ -185,13 +185,13 @@ def link_inputs(fl: FingerLayout, link: str, cavities: bool = True) -> Hashable:
     phalanges' lengths, so a link recurs in every design that has it (a sweep builds each
     distinct phalanx once)."""
     cuts = [(ch.name, ch.x, ch.y, top, knot) for ch, top, knot in channel_cuts(fl, link)] if cavities else []
-    return exact_key((outer_inputs(fl, link), cavities, cuts))
+    return outer_inputs(fl, link), cavities, exact_key(cuts)
 
 
 def outer_inputs(fl: FingerLayout, link: str) -> Hashable:
     """Everything :func:`link_outer` and :func:`link_cover` read: the envelope's inputs and
     the MCP planes the reliefs are cut from."""
-    return exact_key((envelope_inputs(fl, link), fl.z_base, fl.z_side, fl.z_fwd, fl.z_mcp_top))
+    return envelope_inputs(fl, link), exact_key((fl.z_base, fl.z_side, fl.z_fwd, fl.z_mcp_top))
 
 
 @memoised(link_inputs, shared=True)
