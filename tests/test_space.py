@@ -19,6 +19,9 @@ from dashcad.cli import cli
 from dashcad.errors import ParamsError
 from dashcad.families import load_design
 from dashcad.families.hand.rules import TABLE_7_1, TABLE_7_1_ORI, TABLE_7_1_POS
+from dashcad.params import problems_with, validate
+from dashcad.params.resolve import Resolved, merge
+from dashcad.params.schema import Ctx, rebuilt
 from dashcad.search import designs as dz
 from dashcad.search import operators as op
 from dashcad.search.space import load_space
@@ -200,3 +203,25 @@ def test_the_commands_write_designs_that_build(tmp_path):
     assert r.exit_code == 0, r.output
     r = CliRunner().invoke(cli, ["--params", str(PARAMS), "interpolate", "v3", "v5", "--out", out])
     assert r.exit_code == 2 and "same point" in r.output
+
+
+@pytest.mark.parametrize("space", [SPACE, TIPS], ids=lambda s: s.name)
+def test_checking_a_point_finds_what_validating_its_design_finds(space):
+    """A sampled point is checked by converting only the values it changes; the problems,
+    and the params when there are none, are those of validating the whole merged design."""
+    base = load_design(space.base, PARAMS)
+    kinds = set()
+    for x in op.sample(space, 300, np.random.default_rng(7), "uniform"):
+        changes = space.overrides(x, base.resolved.data)
+        data = merge(base.resolved.data, changes)
+        try:
+            _, full = validate(Resolved(data, base.resolved.origins, base.resolved.chain), "p",
+                               {base.family.name: base.family})
+            want = []
+        except ParamsError as e:
+            full, want = None, [p.render() for p in e.problems]
+        assert [p.render() for p in problems_with(base, changes, "p")] == want
+        if full is not None:
+            assert rebuilt(base.params, changes, (), Ctx(base.resolved.origins, "p")) == full
+        kinds.add(bool(want))
+    assert False in kinds and (True in kinds or space is TIPS)  # every fingertip is a valid design

@@ -30,19 +30,20 @@ def segment_distance(p0, p1, q0, q1) -> float:
     return float(np.linalg.norm((p0 + d1 * s) - (q0 + d2 * t)))
 
 
-def segments_apart(p0, p1, q0, q1, clearance: float) -> bool:
-    """True when segments p0-p1 and q0-q1 (3D) are at least ``clearance`` apart. The gap
-    between their bounding boxes is a lower bound of their distance, so far-apart pairs
-    are settled without computing it; the answer is that of :func:`segment_distance`."""
-    gap2 = 0.0
-    for i in range(3):
-        lo_p, hi_p = (p0[i], p1[i]) if p0[i] <= p1[i] else (p1[i], p0[i])
-        lo_q, hi_q = (q0[i], q1[i]) if q0[i] <= q1[i] else (q1[i], q0[i])
-        g = max(lo_q - hi_p, lo_p - hi_q, 0.0)
-        gap2 += g * g
-    if gap2 > clearance * clearance * (1.0 + 1e-9):
+def segment_apart_from_all(p0, p1, q0: np.ndarray, q1: np.ndarray, clearance: float) -> bool:
+    """True when segment p0-p1 (3D) is at least ``clearance`` from every segment
+    q0[i]-q1[i]. The gaps between their bounding boxes are lower bounds of the distances,
+    so far-apart pairs are settled at once without computing them; the answer is that of
+    :func:`segment_distance` for every pair."""
+    if len(q0) == 0:
         return True
-    return segment_distance(p0, p1, q0, q1) >= clearance
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    lo_p, hi_p = np.minimum(p0, p1), np.maximum(p0, p1)
+    lo_q, hi_q = np.minimum(q0, q1), np.maximum(q0, q1)
+    g = np.maximum(np.maximum(lo_q - hi_p, lo_p - hi_q), 0.0)
+    gap2 = g[:, 0] * g[:, 0] + g[:, 1] * g[:, 1] + g[:, 2] * g[:, 2]
+    near = np.flatnonzero(~(gap2 > clearance * clearance * (1.0 + 1e-9)))
+    return all(segment_distance(p0, p1, q0[i], q1[i]) >= clearance for i in near)
 
 
 def rect_corners(cx: float, cy: float, half_a: float, half_b: float, deg: float) -> np.ndarray:

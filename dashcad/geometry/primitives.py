@@ -25,6 +25,16 @@ def rounded_rect(width: float, height: float, radius: float, cx: float = 0.0, cy
     return core.offset(r, JoinType.Round, circular_segments=segments(2 * r, 8) * 4).translate((cx, cy))
 
 
+def with_holes(section: CrossSection, holes: list[tuple[float, float, float]]) -> CrossSection:
+    """``section`` with round holes (cx, cy, diameter) through it: extruded, the same
+    solid as the extruded section minus through cylinders, for one 2D boolean."""
+    if not holes:
+        return section
+    from manifold3d import OpType
+    circles = [CrossSection.circle(d / 2, segments(d)).translate((cx, cy)) for cx, cy, d in holes]
+    return section - CrossSection.batch_boolean(circles, OpType.Add)
+
+
 def prism_z(section: CrossSection, z0: float, z1: float) -> Manifold:
     """Extrude a cross-section (x, y) from z0 to z1."""
     return Manifold.extrude(section, z1 - z0).translate((0.0, 0.0, z0))

@@ -12,8 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from dashcad.errors import MISSING, DesignNotFound, ParamsError, Problem, shown_value
-from dashcad.params.resolve import Resolved, find_design, outside_folder, params_dir, resolve, shown_path
-from dashcad.params.schema import Ctx, build, to_plain
+from dashcad.params.resolve import Resolved, find_design, merge, outside_folder, params_dir, resolve, shown_path
+from dashcad.params.schema import Ctx, build, rebuilt, to_plain
 from dashcad.paths import NAME_RULE, is_safe_name, safe_name_like
 
 
@@ -66,16 +66,44 @@ def validate(resolved: Resolved, shown: str, families: Mapping[str, Any]) -> tup
     if family.raw_rules is not None:
         family.raw_rules(resolved.data, ctx)
     params = build(family.schema, resolved.data, (), ctx)
-    if params is not MISSING:
-        before = len(ctx.problems)
-        try:
-            family.rules(params, ctx)
-        except Exception:  # noqa: BLE001 - a rule that cannot cope with an out-of-range value
-            if not before:
-                raise  # no problem explains it: a bug; else the range problems say what to fix
+    _run_rules(family, params, ctx)
     if ctx.problems:
         raise ParamsError(ctx.problems)
     return family, params
+
+
+def problems_with(design: Design, changes: dict, shown: str) -> list[Problem]:
+    """The problems :func:`validate` finds in ``design``'s data with the raw mapping
+    ``changes`` merged over it, found by converting only the changed values: the rest of
+    ``design.params`` was checked when it was loaded. The same problems, in the same
+    order, as validating the merged data (a change only a whole build can judge is
+    validated that way)."""
+    data = merge(design.resolved.data, changes)
+    family = design.family
+    ctx = Ctx(design.resolved.origins, shown)
+    if family.raw_rules is not None:
+        family.raw_rules(data, ctx)
+    params = rebuilt(design.params, changes, (), ctx)
+    if params is None:
+        try:
+            validate(Resolved(data, design.resolved.origins, design.resolved.chain), shown,
+                     {family.name: family})
+        except ParamsError as e:
+            return list(e.problems)
+        return []
+    _run_rules(family, params, ctx)
+    return ctx.problems
+
+
+def _run_rules(family: Any, params: Any, ctx: Ctx) -> None:
+    if params is MISSING:
+        return
+    before = len(ctx.problems)
+    try:
+        family.rules(params, ctx)
+    except Exception:  # noqa: BLE001 - a rule that cannot cope with an out-of-range value
+        if not before:
+            raise  # no problem explains it: a bug; else the range problems say what to fix
 
 
 def load_design(design: str | Path, pdir: str | Path | None, families: Mapping[str, Any]) -> Design:

@@ -19,8 +19,8 @@ import yaml
 
 from dashcad import __version__
 from dashcad.errors import DashcadError, ParamsError
-from dashcad.params import Design, validate
-from dashcad.params.resolve import SCHEMA_VERSION, Resolved, merge, params_dir
+from dashcad.params import Design, problems_with
+from dashcad.params.resolve import SCHEMA_VERSION, params_dir
 from dashcad.paths import safe_join
 from dashcad.search import operators as op
 from dashcad.search.space import Space, load_space
@@ -87,13 +87,8 @@ def provenance(operation: str, space: Space, parents: list[str], seed: int | Non
 def check_point(space: Space, x: np.ndarray, base: Design) -> list[str]:
     """The problems the base design's family finds with the base at point ``x``, checked
     in memory (the same validation a written file gets, without writing it)."""
-    data = merge(base.resolved.data, space.overrides(x, base.resolved.data))
-    resolved = Resolved(data, base.resolved.origins, base.resolved.chain)
-    try:
-        validate(resolved, f"{base.name} at a point of {space.name}", {base.family.name: base.family})
-    except ParamsError as e:
-        return [p.render() for p in e.problems]
-    return []
+    changes = space.overrides(x, base.resolved.data)
+    return [p.render() for p in problems_with(base, changes, f"{base.name} at a point of {space.name}")]
 
 
 def make(space: Space, x: np.ndarray, base: Design, name: str, folder: Path, prov: dict,

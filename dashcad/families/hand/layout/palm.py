@@ -14,7 +14,7 @@ import numpy as np
 from dashcad import frames
 from dashcad.families.hand.layout.finger import FingerLayout, finger_layout
 from dashcad.families.hand.schema import FINGER_IDS, HandParams, ThumbPlacement
-from dashcad.geometry.geom2d import segments_apart
+from dashcad.geometry.geom2d import segment_apart_from_all
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,9 @@ def palm_layout(p: HandParams) -> PalmLayout:
                 Passage("th", ch.name, (q[0], q[1], level), (q[0], -1.0, level), r_pass),
             ]
             others = passages + thumb_passages
-            if all(segments_apart(leg.a, leg.b, o.a, o.b, clearance) for leg in legs for o in others):
+            q0 = np.array([o.a for o in others], dtype=float).reshape(-1, 3)
+            q1 = np.array([o.b for o in others], dtype=float).reshape(-1, 3)
+            if all(segment_apart_from_all(leg.a, leg.b, q0, q1, clearance) for leg in legs):
                 thumb_passages += legs
                 exits.append(("th", ch.name, float(q[0]), float(level)))
                 placed = True

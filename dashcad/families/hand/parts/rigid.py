@@ -32,6 +32,7 @@ from dashcad.geometry.primitives import (
     prism_y,
     rounded_rect,
     union,
+    with_holes,
     yaw_box,
 )
 from dashcad.geometry.solid import check
@@ -49,22 +50,21 @@ def top_plate_body(p: HandParams, rl: RigidLayout) -> Manifold:
                                                cavities))
 def top_plate(p: HandParams, lay: PalmLayout, rl: RigidLayout, cavities: bool = True) -> Manifold:
     """``cavities=False``: the plate without its holes (they open onto the palm and the
-    housing: the collision envelope)."""
+    housing: the collision envelope). The holes through the plate are cut from its
+    outline before it is extruded; only the counterbores are 3D cuts."""
     tp = p.rigid.top_plate
     t = tp.thickness_mm
-    body = top_plate_body(p, rl)
     if not cavities:
-        return check("top_plate", body)
+        return check("top_plate", top_plate_body(p, rl))
     r_pass = lay.passages[0].radius
-    cuts = [cylinder_y(2 * r_pass, -t - 1, 1.0, x, z) for _, _, x, z in lay.exits]
-    for x, z in lay.bolts:  # screws up into the palm, heads from below
-        cuts += [cylinder_y(tp.bolt_clearance_mm, -t - 1, 1.0, x, z),
-                 cylinder_y(tp.head_diameter_mm, -t - 1, -t + tp.head_depth_mm, x, z)]
     dz = p.palm.thickness_mm / 2
-    for x, z in rl.ears:  # screws down into the housing, heads flush with the top
-        cuts += [cylinder_y(tp.bolt_clearance_mm, -t - 1, 1.0, x, z + dz),
-                 cylinder_y(tp.head_diameter_mm, -tp.head_depth_mm, 1.0, x, z + dz)]
-    return check("top_plate", difference(body, cuts))
+    through = [(x, z, 2 * r_pass) for _, _, x, z in lay.exits]
+    through += [(x, z, tp.bolt_clearance_mm) for x, z in lay.bolts]  # screws up into the palm
+    through += [(x, z + dz, tp.bolt_clearance_mm) for x, z in rl.ears]  # screws down into the housing
+    body = prism_y(with_holes(_footprint(*rl.plate_footprint, 4.0), through), -t, 0.0)
+    heads = [cylinder_y(tp.head_diameter_mm, -t - 1, -t + tp.head_depth_mm, x, z) for x, z in lay.bolts]
+    heads += [cylinder_y(tp.head_diameter_mm, -tp.head_depth_mm, 1.0, x, z + dz) for x, z in rl.ears]
+    return check("top_plate", difference(body, heads))  # palm screws' heads from below, housing's flush on top
 
 
 def housing_pieces(p: HandParams, rl: RigidLayout) -> list[tuple[str, Manifold]]:
