@@ -36,7 +36,7 @@ from dashcad.fingerprint import code_fingerprint
 from dashcad.mujoco_env import load_mujoco
 from dashcad.outdir import design_lock, recover, swap_in, temp_folder
 from dashcad.params import Design
-from dashcad.params.resolve import source_name
+from dashcad.params.resolve import shown_path, source_name
 from dashcad.paths import describe_os_error, is_safe_name, safe_join
 from dashcad.report import REPORT, draft_report, finish_report
 
@@ -191,7 +191,7 @@ def _locked_build(design: Design, opts: BuildOptions, progress: Progress, final:
     if old is None and (final.exists() or final.is_symlink()) and not _replaceable(final):
         raise MachineError(f"{final} is in the way: it is not a dashcad build (it holds no manifest.json)\n"
                            "  fix:  move it away, or build into another folder (--out DIR)")
-    sources = [source_name(p, design.root) for p in design.resolved.chain]
+    sources = [source_name(p, design.root, final.parent) for p in design.resolved.chain]
     replaced = _other_source(old, sources, final)
     reusable = _reusable(old, final, keys) if old is not None and not opts.force and not replaced else {}
     targets = opts.targets_for(design)
@@ -269,8 +269,13 @@ def _other_source(old: dict | None, sources: list[str], final: Path) -> str | No
     was = (old or {}).get("sources") or [None]
     if old is None or was[-1] == sources[-1]:
         return None
-    return (f"{final} held {old.get('design')} built from {was[-1]}; it now holds the build of {sources[-1]} "
-            f"(use --out to keep both)")
+
+    def shown(name: str | None) -> str | None:  # a file beside the output folder, as a path again
+        if name and name.startswith("<out>/"):
+            return shown_path((final.parent / name.removeprefix("<out>/")).resolve())
+        return name
+    return (f"{final} held {old.get('design')} built from {shown(was[-1])}; it now holds the build of "
+            f"{shown(sources[-1])} (use --out to keep both)")
 
 
 def _replaceable(folder: Path) -> bool:

@@ -87,7 +87,7 @@ def test_a_same_named_design_from_elsewhere_warns_and_names_its_source(tmp_path)
     assert r.exit_code == 0, r.output
     assert "<dashcad>/designs/v7.yaml" in r.stderr and str(mine.resolve()) in r.stderr and "--out" in r.stderr
     m = json.loads((out / "v7/manifest.json").read_text())
-    assert m["sources"][-1] == mine.resolve().as_posix() and "held" not in json.dumps(m["warnings"])
+    assert m["sources"][-1] == "<out>/../mine/v7.yaml" and "held" not in json.dumps(m["warnings"])
 
 
 def test_render_default_is_beside_the_build_and_survives_a_rebuild(tmp_path, monkeypatch):

@@ -31,18 +31,11 @@ def sweep(*args):
 
 
 def outputs(folder: Path) -> dict[str, str]:
-    """sha256 of every build output under a sweep folder (manifests without their
-    absolute source paths)."""
-    out = {}
-    for p in sorted((folder / "builds").rglob("*")):
-        if p.is_file() and "/." not in str(p.relative_to(folder)):
-            data = p.read_bytes()
-            if p.name == "manifest.json":
-                m = json.loads(data)
-                m.pop("sources")
-                data = json.dumps(m, sort_keys=True).encode()
-            out[str(p.relative_to(folder / "builds"))] = hashlib.sha256(data).hexdigest()
-    return out
+    """sha256 of every build output under a sweep folder, as written (manifests name the
+    design files relative to the sweep folder, so two sweep folders compare equal)."""
+    return {str(p.relative_to(folder / "builds")): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted((folder / "builds").rglob("*"))
+            if p.is_file() and "/." not in str(p.relative_to(folder))}
 
 
 def intact(build: Path) -> bool:

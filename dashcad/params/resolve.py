@@ -48,15 +48,18 @@ def shown_path(path: Path) -> str:
         return str(path)
 
 
-def source_name(path: Path, pdir: Path | None = None) -> str:
+def source_name(path: Path, pdir: Path | None = None, out: Path | None = None) -> str:
     """How the manifest names a parameter file, the same from any working folder:
     ``<dashcad>/designs/v7.yaml`` and ``<dashcad>/templates/dash-hand.yaml`` for shipped
     files, ``<params>/v8.yaml`` for one in the user's params folder (``<params>/../templates/``
-    beside it), else the absolute path."""
+    beside it), ``<out>/../designs/x.yaml`` for one beside the output folder ``out`` (a
+    sweep's designs: the same bytes wherever the sweep folder is), else the absolute path."""
     p = path.resolve()
     roots = [(shipped("designs"), "<dashcad>/designs"), (shipped("templates"), "<dashcad>/templates")]
     if pdir is not None:
         roots += [(Path(pdir), "<params>"), (Path(pdir).resolve().parent / "templates", "<params>/../templates")]
+    if out is not None:
+        roots += [(Path(out), "<out>"), (Path(out).resolve().parent, "<out>/..")]
     for root, label in roots:
         try:
             return f"{label}/{p.relative_to(root.resolve()).as_posix()}"
