@@ -266,16 +266,15 @@ def _report_intact(old: dict, final: Path) -> bool:
 def _other_source(old: dict | None, sources: list[str], final: Path) -> str | None:
     """A warning when the build folder holds a design of the same name from another file
     (a user's v7 and the shipped v7): it is about to be replaced."""
-    was = (old or {}).get("sources") or [None]
-    if old is None or was[-1] == sources[-1]:
-        return None
-
-    def shown(name: str | None) -> str | None:  # a file beside the output folder, as a path again
+    def path(name: str | None) -> str | None:  # a file named from the output folder, as a path again
         if name and name.startswith("<out>/"):
-            return shown_path((final.parent / name.removeprefix("<out>/")).resolve())
+            return (final.parent / name.removeprefix("<out>/")).resolve().as_posix()
         return name
-    return (f"{final} held {old.get('design')} built from {shown(was[-1])}; it now holds the build of "
-            f"{shown(sources[-1])} (use --out to keep both)")
+    was = path(((old or {}).get("sources") or [None])[-1])
+    if old is None or was == path(sources[-1]):  # (a build from before <out> names gave the absolute path)
+        return None
+    return (f"{final} held {old.get('design')} built from {was}; it now holds the build of "
+            f"{shown_path(Path(path(sources[-1])))} (use --out to keep both)")
 
 
 def _replaceable(folder: Path) -> bool:

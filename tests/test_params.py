@@ -11,6 +11,9 @@ from conftest import ALL_DESIGNS, HAND_DESIGNS, PARAMS, SHIPPED_HAND_DESIGNS, de
 from dashcad.errors import DesignNotFound, ParamsError
 from dashcad.families import load_design
 from dashcad.families.hand.schema import ThumbPlacement
+from dashcad.params import problems_with, validate
+from dashcad.params.resolve import Resolved, merge
+from dashcad.params.schema import Ctx, rebuilt
 
 
 def test_every_design_loads_and_is_frozen():
@@ -227,3 +230,39 @@ def test_params_hash_tracks_values_not_files(params_copy):
     assert load_design("same", params_copy).params_hash == design("v7").params_hash
     _write(params_copy, "other", "schema_version: 1\nextends: v7\npalm: {width_mm: 93}\n")
     assert load_design("other", params_copy).params_hash != design("v7").params_hash
+
+
+CHANGES = {  # changes of a validated design, checked by converting only what they change
+    "label": {"materials": {"ninjaflex_edge_83a": {"name": "bad\u00e9!"}}},
+    "unit": {"palm": {"width_mm": "90 cm"}},
+    "two entries": {"fingers": {"if": {"position_mm": [1, "x"]}, "mf": {"orientation_deg": "y"}}},
+    "schema order": {"palm": {"height_mm": -5, "width_mm": -5}},
+    "rules": {"palm": {"width_mm": 41}},
+    "valid": {"palm": {"width_mm": 90}, "finger": {"distal_length_mm": 30}},
+}
+WHOLE = {  # changes only a whole validation can judge
+    "new entry": {"fingers": {"xx": {"position_mm": [0, 70], "orientation_deg": 0}}},
+    "unknown key": {"palm": {"widht_mm": 90}},
+    "family": {"family": "delta"},
+}
+
+
+@pytest.mark.parametrize("case", list(CHANGES) + list(WHOLE))
+def test_a_change_is_checked_as_validating_the_merged_design_checks_it(case):
+    """problems_with converts only the changed values (schema.rebuilt), and finds the
+    problems validate() finds in the merged design, in its order, and its params."""
+    base = design("v7")
+    changes = {**CHANGES, **WHOLE}[case]
+    merged = Resolved(merge(base.resolved.data, changes), base.resolved.origins, base.resolved.chain)
+    try:
+        params, want = validate(merged, "p", {base.family.name: base.family})[1], []
+    except ParamsError as e:
+        params, want = None, [p.render() for p in e.problems]
+    assert [p.render() for p in problems_with(base, changes, "p")] == want
+    assert bool(want) == (case not in ("valid",))
+    fast = rebuilt(base.params, changes, (), Ctx(base.resolved.origins, "p"))
+    if case in WHOLE:
+        assert fast is None or case == "family"
+    else:
+        assert fast is not None  # the fast path was taken
+        assert params is None or fast == params

@@ -221,7 +221,8 @@ def test_checking_a_point_finds_what_validating_its_design_finds(space):
         except ParamsError as e:
             full, want = None, [p.render() for p in e.problems]
         assert [p.render() for p in problems_with(base, changes, "p")] == want
-        if full is not None:
-            assert rebuilt(base.params, changes, (), Ctx(base.resolved.origins, "p")) == full
+        fast = rebuilt(base.params, changes, (), Ctx(base.resolved.origins, "p"))
+        assert fast is not None  # a point's values are checked in place
+        assert full is None or fast == full
         kinds.add(bool(want))
     assert False in kinds and (True in kinds or space is TIPS)  # every fingertip is a valid design

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from manifold3d import CrossSection, JoinType, Manifold
+from manifold3d import CrossSection, JoinType, Manifold, OpType
 
 CHORD_MM = 0.6  # target chord length of circles
 
@@ -30,7 +30,6 @@ def with_holes(section: CrossSection, holes: list[tuple[float, float, float]]) -
     solid as the extruded section minus through cylinders, for one 2D boolean."""
     if not holes:
         return section
-    from manifold3d import OpType
     circles = [CrossSection.circle(d / 2, segments(d)).translate((cx, cy)) for cx, cy, d in holes]
     return section - CrossSection.batch_boolean(circles, OpType.Add)
 
@@ -90,14 +89,12 @@ def hull(points: np.ndarray) -> Manifold:
 
 
 def union(parts: list[Manifold]) -> Manifold:
-    from manifold3d import OpType
     return Manifold.batch_boolean(parts, OpType.Add)
 
 
 def difference(solid: Manifold, cuts: list[Manifold]) -> Manifold:
     if not cuts:
         return solid
-    from manifold3d import OpType
     return Manifold.batch_boolean([solid] + cuts, OpType.Subtract)
 
 

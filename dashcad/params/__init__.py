@@ -81,9 +81,7 @@ def problems_with(design: Design, changes: dict, shown: str) -> list[Problem]:
     data = merge(design.resolved.data, changes)
     family = design.family
     ctx = Ctx(design.resolved.origins, shown)
-    if family.raw_rules is not None:
-        family.raw_rules(data, ctx)
-    params = rebuilt(design.params, changes, (), ctx)
+    params = None if "family" in changes else rebuilt(design.params, changes, (), ctx)
     if params is None:
         try:
             validate(Resolved(data, design.resolved.origins, design.resolved.chain), shown,
@@ -91,11 +89,16 @@ def problems_with(design: Design, changes: dict, shown: str) -> list[Problem]:
         except ParamsError as e:
             return list(e.problems)
         return []
+    schema_problems, ctx.problems = ctx.problems, []
+    if family.raw_rules is not None:  # validate() runs them first, on the raw data
+        family.raw_rules(data, ctx)
+    ctx.problems += schema_problems
     _run_rules(family, params, ctx)
     return ctx.problems
 
 
 def _run_rules(family: Any, params: Any, ctx: Ctx) -> None:
+    """The family's rules on built params (none when the schema could not build them)."""
     if params is MISSING:
         return
     before = len(ctx.problems)

@@ -52,14 +52,16 @@ def source_name(path: Path, pdir: Path | None = None, out: Path | None = None) -
     """How the manifest names a parameter file, the same from any working folder:
     ``<dashcad>/designs/v7.yaml`` and ``<dashcad>/templates/dash-hand.yaml`` for shipped
     files, ``<params>/v8.yaml`` for one in the user's params folder (``<params>/../templates/``
-    beside it), ``<out>/../designs/x.yaml`` for one beside the output folder ``out`` (a
-    sweep's designs: the same bytes wherever the sweep folder is), else the absolute path."""
+    beside it), ``<out>/../designs/x.yaml`` for one in the folder holding the output folder
+    ``out`` (a sweep's designs: the same bytes wherever the sweep folder is; not when that
+    folder is the file system's root), else the absolute path."""
     p = path.resolve()
     roots = [(shipped("designs"), "<dashcad>/designs"), (shipped("templates"), "<dashcad>/templates")]
     if pdir is not None:
         roots += [(Path(pdir), "<params>"), (Path(pdir).resolve().parent / "templates", "<params>/../templates")]
     if out is not None:
-        roots += [(Path(out), "<out>"), (Path(out).resolve().parent, "<out>/..")]
+        holder = Path(out).absolute().parent  # the folder the output folder (or its link) sits in
+        roots += [(Path(out), "<out>")] + ([(holder, "<out>/..")] if holder.parent != holder else [])
     for root, label in roots:
         try:
             return f"{label}/{p.relative_to(root.resolve()).as_posix()}"

@@ -354,23 +354,25 @@ def build(cls: type, data: Any, path: KeyPath, ctx: Ctx) -> Any:
 def rebuilt(obj: Any, changes: dict, path: KeyPath, ctx: Ctx) -> Any:
     """``obj`` (a dataclass :func:`build` made) with the raw mapping ``changes`` merged in
     as ``merge`` merges a child file: the changed fields are converted and checked as
-    :func:`build` does, the rest are kept (they were checked when ``obj`` was built), so
-    the result and the problems recorded are those of building the merged data. MISSING
-    if a changed value fails; None where a change is not a value in place (an unknown key,
-    a mapping that is not a dataclass or an entry of one), which only a whole build can
-    judge."""
+    :func:`build` does, in its order, the rest are kept (they were checked when ``obj``
+    was built), so the result and the problems recorded are those of building the merged
+    data. MISSING if a changed value fails; None where a change is not a value in place
+    (an unknown key, a new entry of a mapping, a mapping where there was none), which only
+    a whole build can judge."""
     cls = type(obj)
     hints, fields = _hints(cls), _fields(cls)
+    if any(key not in fields for key in changes):
+        return None
     new: dict[str, Any] = {}
     ok = True
-    for key, raw in changes.items():
-        f, sub = fields.get(key), path + (str(key),)
-        if f is None:
-            return None
-        value = _rebuilt_value(getattr(obj, key), hints[key], raw, sub, ctx)
+    for name, f in fields.items():
+        if name not in changes:
+            continue
+        raw, sub = changes[name], path + (name,)
+        ctx.fields[sub] = f
+        value = _rebuilt_value(getattr(obj, name), hints[name], raw, sub, ctx)
         if value is None and raw is not None:
             return None
-        ctx.fields[sub] = f
         if value is MISSING:
             ok = False
             continue
@@ -378,25 +380,30 @@ def rebuilt(obj: Any, changes: dict, path: KeyPath, ctx: Ctx) -> Any:
         if not _check_choice(f, value, sub, ctx):
             ok = False
             continue
-        new[key] = value
+        new[name] = value
     return dataclasses.replace(obj, **new) if ok else MISSING
 
 
 def _rebuilt_value(current: Any, tp: Any, raw: Any, path: KeyPath, ctx: Ctx) -> Any:
+    """One changed field's value for :func:`rebuilt`: converted, or rebuilt where it is a
+    dataclass or a mapping of dataclasses (every entry checked, in the mapping's order);
+    None where only a whole build can judge it."""
     if not isinstance(raw, dict):
         return convert(tp, raw, path, ctx)
     if dataclasses.is_dataclass(current):
         return rebuilt(current, raw, path, ctx)
-    if not isinstance(current, dict):
+    if not isinstance(current, dict) or any(
+            k not in current or not dataclasses.is_dataclass(current[k]) or not isinstance(v, dict)
+            for k, v in raw.items()):
         return None
-    out = dict(current)
-    for k, v in raw.items():
-        if not (k in current and dataclasses.is_dataclass(current[k]) and isinstance(v, dict)):
-            return None
-        out[k] = rebuilt(current[k], v, path + (str(k),), ctx)
-        if out[k] is None or out[k] is MISSING:
-            return out[k]
-    return out
+    out, ok = dict(current), True
+    for k in current:
+        if k in raw:
+            out[k] = rebuilt(current[k], raw[k], path + (str(k),), ctx)
+            if out[k] is None:
+                return None
+            ok = ok and out[k] is not MISSING
+    return out if ok else MISSING
 
 
 def to_plain(obj: Any) -> Any:
