@@ -21,14 +21,13 @@ METHODS = ("lhs", "uniform")
 def snap(space: Space, x: np.ndarray) -> np.ndarray:
     """Round to each parameter's resolution (choices to an index), then clip to the bounds."""
     out = np.array(x, dtype=float)
-    lower, upper = space.lower, space.upper  # (each builds its array: once per point, not per parameter)
     for i, p in enumerate(space.params):
         v = out[i]
         if not p.numeric:
             v = float(round(v))
         elif p.resolution:
             v = p.lo + round((v - p.lo) / p.resolution) * p.resolution
-        out[i] = round(min(max(v, lower[i]), upper[i]), 9)
+        out[i] = round(min(max(v, space.lower[i]), space.upper[i]), 9)
     return out
 
 

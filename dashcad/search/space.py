@@ -24,6 +24,7 @@ parameter (a choice by its index).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import re
@@ -90,13 +91,15 @@ class Space:
     def dim(self) -> int:
         return len(self.params)
 
-    @property
+    @functools.cached_property
     def lower(self) -> np.ndarray:
-        return np.array([p.lo if p.numeric else 0.0 for p in self.params])
+        """Each parameter's least value (0 for a choice), read-only: built once per space."""
+        return _frozen([p.lo if p.numeric else 0.0 for p in self.params])
 
-    @property
+    @functools.cached_property
     def upper(self) -> np.ndarray:
-        return np.array([p.hi if p.numeric else len(p.choices) - 1.0 for p in self.params])
+        """Each parameter's greatest value (the last choice's index), read-only."""
+        return _frozen([p.hi if p.numeric else len(p.choices) - 1.0 for p in self.params])
 
     def values(self, x: np.ndarray) -> dict[str, Any]:
         """The point as {parameter path: value as written in a design file}."""
@@ -137,6 +140,12 @@ class Space:
                     node[leaf] = list(_get_path(base_data, p.keys) or [])
                 node[leaf][p.index] = _plain(p, v)
         return out
+
+
+def _frozen(values: list[float]) -> np.ndarray:
+    a = np.array(values, dtype=float)
+    a.flags.writeable = False
+    return a
 
 
 def _plain(p: Param, v: float) -> Any:
