@@ -14,6 +14,7 @@ preview) are :class:`~dashcad.errors.MachineError` messages. ``DASHCAD_KILL_AT=<
 
 from __future__ import annotations
 
+import dataclasses
 import errno
 import hashlib
 import json
@@ -33,8 +34,7 @@ from dashcad.export.printfiles import write_print
 from dashcad.export.simfiles import write_sim
 from dashcad.faults import checkpoint
 from dashcad.fingerprint import code_fingerprint
-from dashcad.mujoco_env import load_mujoco
-from dashcad.outdir import design_lock, recover, swap_in, temp_folder
+from dashcad.outdir import design_lock, recover, scratch_folder, swap_in, temp_folder
 from dashcad.params import Design
 from dashcad.params.resolve import shown_path, source_name
 from dashcad.paths import describe_os_error, is_safe_name, safe_join
@@ -91,19 +91,20 @@ class BuildResult:
 
 
 def warm(design: Design, opts: BuildOptions) -> None:
-    """Compute in memory what a rebuild of ``design`` needs most (its solids and collision
-    envelopes: memoised, so a change rebuilds only what it touches), load the simulator its
-    check uses and start the preview's helper process, writing nothing: a process that
-    stays running (``build --watch``) then pays on the first change only for what the
-    change touches. (The model itself is not built: its poses depend on every parameter.)"""
-    session = design.family.session(design, opts)
-    session.parts()
-    if opts.preview and set(opts.targets_for(design)) == {"print", "sim"}:  # the preview's helper draws
-        painter.start()
-    if "sim" in opts.targets_for(design):
-        for batch in session.collision_batches():
-            list(batch.jobs)
-        load_mujoco()
+    """Rehearse the build of ``design``: build it in full into a scratch folder of the
+    output folder (``out/.<design>.warm-<pid>``) and delete that. A process that stays
+    running (``build --watch``) then holds everything a rebuild reuses (the memoised
+    solids, collision envelopes and covers, the simulator's processed meshes, the
+    preview's helper, the writers' modules), so the first change costs only what it
+    touches, as every later one does. Nothing stays written; a rehearsal that fails (a
+    full disk) only leaves the first change slower, and the real build reports it."""
+    scratch = scratch_folder(Path(opts.out_dir), design.name)
+    try:
+        build(design, dataclasses.replace(opts, out_dir=scratch, force=True))
+    except (DashcadError, OSError):
+        pass
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def build_key(design: Design, opts: BuildOptions, target: str) -> str:

@@ -13,7 +13,7 @@ and, when it is complete (its manifest written last), swaps it in:
 Every build of a design holds ``out/.<design>.lock`` (``flock``) from before it looks at
 the outputs until the swap is done: a second build waits for the first (saying so), then
 usually finds the outputs up to date. Under the lock, leftovers of killed builds
-(temporary and set-aside folders) are removed.
+(temporary, set-aside and rehearsal folders) are removed.
 """
 
 from __future__ import annotations
@@ -43,9 +43,14 @@ def temp_folder(out_dir: Path, name: str) -> Path:
     return out_dir / f".{name}.tmp-{os.getpid()}"
 
 
+def scratch_folder(out_dir: Path, name: str) -> Path:
+    """Where a running process rehearses a build of ``name`` (see build.warm)."""
+    return out_dir / f".{name}.warm-{os.getpid()}"
+
+
 def leftovers(out_dir: Path, name: str) -> list[Path]:
     """Temporary and set-aside folders of earlier builds of ``name`` (newest first)."""
-    pattern = re.compile(rf"^\.{re.escape(name)}\.(tmp|old)-\d+$")
+    pattern = re.compile(rf"^\.{re.escape(name)}\.(tmp|old|warm)-\d+$")
     try:
         found = [p for p in out_dir.iterdir() if pattern.match(p.name)]
     except OSError:

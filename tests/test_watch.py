@@ -114,6 +114,8 @@ def test_build_watch_rebuilds_a_design_when_its_file_changes_and_stops_on_ctrl_c
     lines = []
     try:
         lines.append(_until(proc, " in "))
+        assert "ready for changes after" in lines[0]  # it rehearsed the build, and tidied up after
+        assert sorted(p.name for p in (tmp_path / "out").iterdir() if not p.name.endswith(".lock")) == ["w"]
         preview = (tmp_path / "out" / "w" / "preview.png").read_bytes()
         text = (params / "w.yaml").read_text()
         _save(params / "w.yaml", text + "\n# a comment changes nothing built\n")
@@ -163,3 +165,26 @@ def test_a_users_design_is_watched_through_every_file_it_extends(tmp_path):
                         sleep=script.sleep))
     assert [(e.kind, tuple(p.name for p in e.changed)) for e in events] == [("built", ("mine.yaml",)),
                                                                            ("built", ("v7.yaml",))]
+
+
+def test_a_rehearsal_leaves_the_output_folder_as_it_was_and_a_killed_ones_folder_is_tidied(tmp_path):
+    """warm() builds the design in full into a scratch folder of the output folder and
+    deletes it; a scratch folder left by a killed watcher is removed by the next build."""
+    from dashcad.build import BuildOptions, build, warm
+    from dashcad.families import load_design
+    params = tmp_path / "params"
+    params.mkdir()
+    (params / "w.yaml").write_text((PARAMS / "delta-pp.yaml").read_text())
+    d = load_design("w", params)
+    opts = BuildOptions(out_dir=tmp_path / "out", cache_dir=tmp_path / "cache", preview=False, report=False)
+    build(d, opts)
+    before = {p.relative_to(tmp_path / "out"): p.read_bytes() for p in (tmp_path / "out").rglob("*") if p.is_file()}
+    warm(d, opts)
+    after = {p.relative_to(tmp_path / "out"): p.read_bytes() for p in (tmp_path / "out").rglob("*") if p.is_file()}
+    assert after == before and sorted(p.name for p in (tmp_path / "out").iterdir()) == ["w"]
+    stale = tmp_path / "out" / ".w.warm-999999"
+    (stale / "w").mkdir(parents=True)
+    with open(params / "w.yaml", "a") as f:
+        f.write("\n# a comment\n")
+    res = build(load_design("w", params), opts)
+    assert res.up_to_date and not stale.exists()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import click
@@ -68,8 +69,10 @@ def _watch(obj, design: str, opts: BuildOptions, interval: float, quiet: bool) -
             d, res = ev.result
             if not res.up_to_date:
                 _summary(d, res)
-            click.echo(f"{d.name}: {'up to date' if res.up_to_date else 'built'} in {ev.seconds:.2f} s "
-                       f"(changed: {what})", err=True)
+            ready, rebuild.warm_s = rebuild.warm_s, 0.0
+            also = f"; ready for changes after {ready:.1f} s of rehearsal" if ready else ""
+            click.echo(f"{d.name}: {'up to date' if res.up_to_date else 'built'} in {ev.seconds - ready:.2f} s "
+                       f"(changed: {what}{also})", err=True)
     except KeyboardInterrupt:
         click.echo("stopped watching", err=True)
         if rebuild.busy:
@@ -78,18 +81,20 @@ def _watch(obj, design: str, opts: BuildOptions, interval: float, quiet: bool) -
 
 class _Rebuild:
     """One pass of the --watch loop: build, and remember whether it is still building (a
-    Ctrl-C then exits 130) and whether it has built before."""
+    Ctrl-C then exits 130), whether it has built before and how long its rehearsal took."""
 
     def __init__(self, opts: BuildOptions, quiet: bool):
         self.opts, self.quiet = opts, quiet
-        self.busy, self.passes = False, 0
+        self.busy, self.passes, self.warm_s = False, 0, 0.0
 
     def __call__(self, d):
         self.busy = True
         try:
             res = built(d, self.opts, self.quiet)
-            if res.up_to_date and not self.passes:  # nothing to build: hold its solids, so the first change is fast
+            if res.up_to_date and not self.passes:  # nothing to build: rehearse it, so the first change is fast
+                t0 = time.perf_counter()
                 warm(d, self.opts)
+                self.warm_s = time.perf_counter() - t0
             self.passes += 1
             return d, res
         finally:
