@@ -226,3 +226,24 @@ def test_checking_a_point_finds_what_validating_its_design_finds(space):
         assert full is None or fast == full
         kinds.add(bool(want))
     assert False in kinds and (True in kinds or space is TIPS)  # every fingertip is a valid design
+
+
+def test_mutate_and_crossover_draw_until_every_design_they_write_is_valid(tmp_path):
+    """v7 sits at the edge of Table 7.1's space (most of its mutants are rejected): -n 5
+    still writes 5 valid, reproducible mutants, and reports the rejected draws."""
+    outs = []
+    for k in ("a", "b"):
+        r = run("mutate", "v7", "-n", "5", "--seed", "1", "--out", str(tmp_path / k))
+        assert r.exit_code == 0, r.output
+        outs.append({p.name: p.read_bytes() for p in (tmp_path / k).rglob("*.yaml")})
+    assert outs[0] == outs[1] and sorted(outs[0]) == [f"v7-m1-{i:02d}.yaml" for i in range(1, 6)]
+    draws = []
+    for name in sorted(outs[0]):
+        d = load_design(tmp_path / "a" / name, PARAMS)  # each one validates
+        draws.append(d.resolved.provenance["draw"])
+    assert draws == sorted(draws) and draws[-1] > 5 and f"{draws[-1]} draws" in r.output
+    r = run("crossover", "v3", "v7", "--seed", "2", "--mutate", "-n", "2", "--out", str(tmp_path / "c"))
+    assert r.exit_code == 0, r.output
+    r = run("crossover", "v3", "v7", "--seed", "2", "--out", str(tmp_path / "c"))
+    assert sorted(p.name for p in (tmp_path / "c").glob("*.yaml")) == [
+        "v3-x-v7-s2.yaml", "v3-xm-v7-s2-01.yaml", "v3-xm-v7-s2-02.yaml"]

@@ -9,7 +9,7 @@ import click
 
 from dashcad.build import BuildOptions, warm
 from dashcad.cli.progress import built, collision_option
-from dashcad.params.resolve import source_name
+from dashcad.params.resolve import shown_path
 from dashcad.watch import watch as watch_design
 
 
@@ -42,7 +42,7 @@ def build_cmd(obj, design, out_dir, only, collision, jobs, cache_dir, force, no_
     d = obj["load"](design)
     opts = _options(out_dir, only, collision, jobs, cache_dir, force, no_preview, no_report, wait)
     if not quiet:
-        click.echo(f"building {d.name} ({d.family.name}, {source_name(d.path, d.root)}) -> {opts.out_dir / d.name}",
+        click.echo(f"building {d.name} ({d.family.name}, {shown_path(d.path)}) -> {opts.out_dir / d.name}",
                    err=True)
     res = built(d, opts, quiet)
     _summary(d, res)

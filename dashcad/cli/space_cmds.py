@@ -38,6 +38,16 @@ def report(made: list[dz.Made], what: str) -> None:
                + (f", {len(made) - len(ok)} rejected by the validation (not counted)" if len(ok) < len(made) else ""))
 
 
+def drawn(res: dz.Sampled, what: str, of: str) -> None:
+    """What a command that draws until valid says: the files, the draws, why some failed."""
+    for m in res.designs:
+        click.echo(f"  {shown_path(m.path)}")
+    click.echo(f"{what}: {of}, {res.draws} draw{'s' if res.draws != 1 else ''}, "
+               f"{len(res.rejected)} rejected by the validation (not written)")
+    for n, rule in dz.rejection_reasons(res.rejected):
+        click.echo(f"  {n:6d} x {rule}")
+
+
 @click.command("sample")
 @SPACE
 @click.option("-n", "count", default=10, show_default=True, type=click.IntRange(1, 1_000_000))
@@ -80,16 +90,16 @@ def _names(stem: str, n: int) -> list[str]:
 @OUT
 @click.pass_obj
 def mutate_cmd(obj, design, space_ref, seed, count, out_dir) -> None:
-    """Mutate DESIGN: uniform noise in [-theta_M, theta_M] on every space parameter, clipped."""
+    """Mutate DESIGN N times: uniform noise in [-theta_M, theta_M] on every space
+    parameter, clipped; a mutant the validation rejects is drawn again (reported, not
+    counted)."""
     space, d = space_of(obj, space_ref), obj["load"](design)
     x = space.point_of(d.resolved.data, shown_path(d.path))
     rng = np.random.default_rng(seed)
-    made = []
-    for i, name in enumerate(_names(f"{d.name}-m{seed}", count), start=1):
-        prov = dz.provenance("mutate", space, [d.name], seed, index=i if count > 1 else None)
-        made.append(dz.make(space, op.mutate(space, x, rng), d, name, Path(out_dir), prov, families.load_design,
-                            obj["params_dir"]))
-    report(made, "mutate")
+    res = dz.drawn_designs(space, _names(f"{d.name}-m{seed}", count), lambda: op.mutate(space, x, rng), d,
+                           Path(out_dir), lambda i, k: dz.provenance("mutate", space, [d.name], seed, index=i, draw=k),
+                           obj["params_dir"])
+    drawn(res, "mutate", f"{count} mutant{'s' if count != 1 else ''} of {d.name}")
 
 
 @click.command("crossover")
@@ -104,18 +114,22 @@ def mutate_cmd(obj, design, space_ref, seed, count, out_dir) -> None:
 @click.pass_obj
 def crossover_cmd(obj, a, b, space_ref, seed, count, with_mutation, out_dir) -> None:
     """Element-wise random crossover of A and B (each space parameter from either; the
-    other parameters are A's)."""
+    other parameters are A's); a child the validation rejects is drawn again (reported,
+    not counted)."""
     space = space_of(obj, space_ref)
     da, db = obj["load"](a), obj["load"](b)
     xa, xb = (space.point_of(d.resolved.data, shown_path(d.path)) for d in (da, db))
     rng = np.random.default_rng(seed)
-    made = []
-    for i, name in enumerate(_names(f"{da.name}-x-{db.name}-s{seed}", count), start=1):
-        x = op.offspring(space, xa, xb, rng) if with_mutation else op.crossover(space, xa, xb, rng)
-        prov = dz.provenance("crossover" + (" + mutate" if with_mutation else ""), space, [da.name, db.name], seed,
-                             index=i if count > 1 else None)
-        made.append(dz.make(space, x, da, name, Path(out_dir), prov, families.load_design, obj["params_dir"]))
-    report(made, "crossover")
+    what = "crossover" + (" + mutate" if with_mutation else "")
+
+    def child() -> np.ndarray:
+        return op.offspring(space, xa, xb, rng) if with_mutation else op.crossover(space, xa, xb, rng)
+
+    stem = f"{da.name}-x{'m' if with_mutation else ''}-{db.name}-s{seed}"
+    res = dz.drawn_designs(space, _names(stem, count), child, da, Path(out_dir),
+                           lambda i, k: dz.provenance(what, space, [da.name, db.name], seed, index=i, draw=k),
+                           obj["params_dir"])
+    drawn(res, "crossover", f"{count} child{'ren' if count != 1 else ''} of {da.name} and {db.name}")
 
 
 @click.command("interpolate")

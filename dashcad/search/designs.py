@@ -1,7 +1,9 @@
 """Points of a design space as ordinary design files: each extends a base design, lists
 the space's parameters and records its provenance (operation, parents, seed, space), so
-``dashcad build FILE`` takes it like any other design. A file the validation rejects is
-moved to ``rejected/`` beside the others with its problems as comments."""
+``dashcad build FILE`` takes it like any other design. Sampled, mutated and crossed
+designs are drawn until valid (a rejected draw is reported, never written); a stepping
+stone the validation rejects is moved to ``rejected/`` beside the others with its
+problems as comments."""
 
 from __future__ import annotations
 
@@ -161,6 +163,29 @@ def sample_designs(space: Space, n: int, seed: int, method: str, base: Design, f
                 out.designs.append(write(space, x, base, name, folder, prov, pdir))
         if on_draw:
             on_draw(len(out.designs), n)
+    return out
+
+
+def drawn_designs(space: Space, names: list[str], draw: Callable[[], np.ndarray], base: Design, folder: Path,
+                  prov: Callable[[int, int], dict], pdir: str | Path | None = None,
+                  max_draws: int | None = None) -> Sampled:
+    """One valid design per name from ``draw()`` (a mutation, a crossover), redrawn while
+    the validation rejects them, written to ``folder``; ``prov(index, draw)`` is each
+    file's provenance. As :func:`sample_designs`: a rejected draw is reported, not written
+    and not counted, and the same seeded ``draw`` gives the same designs."""
+    limit = max_draws or max(1000, 50 * len(names))
+    out = Sampled([], [], 0)
+    for i, name in enumerate(names, start=1):
+        while True:
+            if out.draws >= limit:
+                raise _too_many(space, base, out, len(names))
+            x = draw()
+            out.draws += 1
+            problems = check_point(space, x, base)
+            if not problems:
+                out.designs.append(write(space, x, base, name, folder, prov(i, out.draws), pdir))
+                break
+            out.rejected.append(Made(name, folder / f"{name}.yaml", x, None, problems))
     return out
 
 
