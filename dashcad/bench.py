@@ -19,7 +19,6 @@ defaults in templates/dash-hand.yaml.
 from __future__ import annotations
 
 import argparse
-import compileall
 import dataclasses
 import json
 import os
@@ -96,7 +95,18 @@ def coacd_study(design: str, params_dir: Path) -> list[dict]:
     return rows
 
 
-def one_run(design: str, work: Path, methods: tuple[str, ...], extra: tuple[str, ...] = ()) -> tuple[dict, dict]:
+def child_env(pycache: Path) -> dict:
+    """The timed processes' environment: bytecode in the bench's own scratch folder
+    (``PYTHONPYCACHEPREFIX``), written there even where ``PYTHONDONTWRITEBYTECODE`` is set,
+    so that no timed process compiles modules again and nothing is written into the
+    installed package."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(pycache)
+    return env
+
+
+def one_run(design: str, work: Path, methods: tuple[str, ...], extra: tuple[str, ...] = (),
+            base_env: dict | None = None) -> tuple[dict, dict]:
     """Cold, warm and fingertip-changed builds per method in a scratch copy of params/;
     ({(method, step): (seconds, rss, exit)}, {method: the cold build's collision summary})."""
     times, quality = {}, {}
@@ -104,7 +114,7 @@ def one_run(design: str, work: Path, methods: tuple[str, ...], extra: tuple[str,
         root = work / method
         shutil.copytree(shipped("designs"), root / "params")
         shutil.copytree(shipped("templates"), root / "templates")
-        env = dict(os.environ, DASHCAD_CACHE=str(root / "cache"))
+        env = dict(base_env or os.environ, DASHCAD_CACHE=str(root / "cache"))
         exe = [sys.executable, "-m", "dashcad", "--params", str(root / "params"), "build", design,
                "--out", str(root / "out"), "--collision", method, "-q", *extra]
         times[(method, "cold")] = _run(exe, env)
@@ -166,16 +176,16 @@ def _line_with(proc: subprocess.Popen, needle: str, starts: tuple[str, ...], tim
     return False
 
 
-def warm_up(design: str, root: Path, method: str, extra: tuple[str, ...]) -> None:
+def warm_up(design: str, root: Path, method: str, extra: tuple[str, ...], base_env: dict) -> None:
     """One untimed cold build first: the method timed first would otherwise also pay what
     only a machine's first run pays (libraries into memory, caches outside dashcad's). The
-    package's bytecode is compiled too: Python does that itself on a first run, unless
-    PYTHONDONTWRITEBYTECODE is set (as in some containers), and then every timed process
-    would compile dashcad's modules again (about 0.3 s)."""
-    compileall.compile_dir(str(Path(__file__).parent), quiet=1)
+    package's bytecode is compiled too, into the bench's scratch folder (:func:`child_env`),
+    as Python would on a first run."""
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(Path(__file__).parent)], env=base_env,
+                   stdout=subprocess.DEVNULL, check=False)
     shutil.copytree(shipped("designs"), root / "params")
     shutil.copytree(shipped("templates"), root / "templates")
-    env = dict(os.environ, DASHCAD_CACHE=str(root / "cache"))
+    env = dict(base_env, DASHCAD_CACHE=str(root / "cache"))
     _run([sys.executable, "-m", "dashcad", "--params", str(root / "params"), "build", design, "--out",
           str(root / "out"), "--collision", method, "-q", *extra], env)
     shutil.rmtree(root, ignore_errors=True)
@@ -183,12 +193,13 @@ def warm_up(design: str, root: Path, method: str, extra: tuple[str, ...]) -> Non
 
 def time_builds(design: str, work: Path, runs: int, methods: tuple[str, ...] = METHODS,
                 extra: tuple[str, ...] = ()) -> dict:
-    warm_up(design, work / "warm-up", methods[0], extra)
+    base_env = child_env(work / "pycache")
+    warm_up(design, work / "warm-up", methods[0], extra, base_env)
     load0 = os.getloadavg()[0]
     samples: dict = {}
     quality: dict = {}
     for r in range(runs):
-        times, quality = one_run(design, work / f"run{r}", methods, extra)
+        times, quality = one_run(design, work / f"run{r}", methods, extra, base_env)
         for key, value in times.items():
             samples.setdefault(key, []).append(value)
     steps = []

@@ -213,6 +213,7 @@ def test_export_urdf_with_file_uris_loads_anywhere(tmp_path):
     path = tmp_path / "elsewhere" / "d.urdf"
     files = [m.get("filename") for m in ET.parse(path).getroot().iter("mesh")]
     assert files and all(f.startswith("file:///") and Path(f[7:]).is_file() for f in files)
+    assert "URDF cannot hold flexure stiffness" in path.read_text()  # the note every URDF carries
     import pinocchio as pin
     model = pin.buildModelFromUrdf(str(path))
     assert pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.COLLISION).ngeoms > 0
@@ -241,6 +242,7 @@ def test_ros_package_layout(ros_package):
     text = (p / "urdf/dash_v7.urdf").read_text()
     files = [m.get("filename") for m in ET.fromstring(text).iter("mesh")]
     assert files and all(f.startswith("package://dash_v7_description/meshes/") for f in files)
+    assert "URDF cannot hold flexure stiffness" in text  # the note every URDF carries
     assert all((p / f.removeprefix("package://dash_v7_description/")).is_file() for f in files)
     launch = (p / "launch/display.launch.py").read_text()
     tree = ast.parse(launch)

@@ -168,8 +168,9 @@ def loop_frames(model: Model) -> list[Site]:
 
 def with_mesh_uri(text: str, base: str) -> str:
     """The URDF ``text`` with every relative mesh path prefixed by ``base``
-    (``package://dash_v7_description/`` or ``file:///abs/sim/``); nothing else changes."""
-    root = ET.fromstring(text)
+    (``package://dash_v7_description/`` or ``file:///abs/sim/``); nothing else changes
+    (the comments stay)."""
+    root = ET.fromstring(text, parser=ET.XMLParser(target=ET.TreeBuilder(insert_comments=True)))
     for m in root.iter("mesh"):
         fn = m.get("filename", "")
         if "://" not in fn and not fn.startswith("/"):
