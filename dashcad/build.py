@@ -168,7 +168,7 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
         lock = design_lock(out_dir, design.name, opts.lock_wait_s, lambda msg: progress(msg, 0, 1))
         lock.__enter__()
     except OSError as e:
-        if e.errno in (errno.EACCES, errno.EPERM, errno.EROFS):  # nothing can be written: fine if up to date
+        if e.errno in (errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC, errno.EDQUOT):  # fine if up to date
             old = read_manifest(final)
             if old is not None and not opts.force and all(t in _reusable(old, final, keys) for t in targets) \
                     and (not opts.report or _report_intact(old, final)):

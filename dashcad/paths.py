@@ -119,6 +119,7 @@ def describe_os_error(e: OSError, doing: str) -> str:
         errno.EROFS: "the file system is read-only: choose another folder (--out DIR)",
         errno.ENOTDIR: "a part of the path is a file, not a folder: choose another folder (--out DIR)",
         errno.EEXIST: "a file of that name is in the way: remove it or choose another folder",
+        errno.EISDIR: "a folder of that name is in the way: remove it or choose another folder",
         errno.ENOENT: "check the path: create its parent folder, or choose another folder (--out DIR)",
         errno.ENAMETOOLONG: "use a shorter path",
         errno.EMFILE: "too many open files: raise the limit (ulimit -n) and run again",

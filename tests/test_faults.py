@@ -4,6 +4,7 @@ cache state. What RELIABILITY.md promises, each proven here."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import errno
 import json
@@ -248,6 +249,26 @@ def test_a_read_only_output_folder(tmp_path, previous_build):
         assert r.exit_code == 0 and "up to date" in r.output  # nothing to write: fine
         r = CliRunner().invoke(cli, [*base, "--force"])
         assert r.exit_code == 1 and "Read-only file system" in r.stderr and "--out" in r.stderr
+        assert is_complete(out / "v7")
+    finally:
+        _umount(out)
+
+
+def test_an_up_to_date_build_on_a_full_disk_is_up_to_date(tmp_path, previous_build):
+    out = tmp_path / "full"
+    if not _mount_tmpfs(out, 16384):
+        pytest.skip("mounting a tmpfs needs root")
+    try:
+        shutil.copytree(previous_build, out / "v7")
+        # every block taken (the lock file cannot be written)
+        with open(out / "filler", "wb") as f, contextlib.suppress(OSError):
+            while True:
+                f.write(b"\0" * 65536)
+                f.flush()
+        base = ["--params", str(previous_build.parents[1] / "params"), "build", "v7", "--out", str(out),
+                "--collision", "hull", "--no-preview", "--no-report", "-q", "--cache", str(tmp_path / "c")]
+        r = CliRunner().invoke(cli, base)
+        assert r.exit_code == 0 and "up to date" in r.output, r.output
         assert is_complete(out / "v7")
     finally:
         _umount(out)

@@ -115,6 +115,43 @@ def test_a_killed_sweep_finishes_the_rest_without_rebuilding(tmp_path):
     assert all(intact(Path(x["out"])) for x in recs.values())
 
 
+def _children(pid: int) -> set[int]:
+    found = set()
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            found |= {int(c) for c in (task / "children").read_text().split()}
+        except OSError:
+            continue
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(") ")[-1][0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+def test_the_workers_of_a_killed_sweep_die_with_it(tmp_path):
+    out = tmp_path / "sweep"
+    cmd = [sys.executable, "-m", "dashcad", "--params", str(PARAMS), "sweep", "--sample", "6", "--seed", "3",
+           "--collision", "hull", "-j", "2", "--out", str(out), "-q"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 240
+    while time.time() < deadline and proc.poll() is None and not (out / "journal.jsonl").exists():
+        time.sleep(0.05)
+    workers = _children(proc.pid)
+    if proc.poll() is not None or not workers:
+        pytest.skip("the sweep finished before it could be killed")
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    deadline = time.time() + 20
+    while time.time() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not [w for w in workers if _alive(w)]
+
+
 def test_local_workers_and_a_dask_cluster_give_the_same_bytes(tmp_path):
     pytest.importorskip("distributed")
     args = ["--sample", "3", "--seed", "8", "--collision", "hull", "-q"]
@@ -160,6 +197,26 @@ def differences(a: Path, b: Path, ha: dict, hb: dict) -> str:
                     dest.parent.mkdir(parents=True, exist_ok=True)
                     shutil.copy2(f, dest)
     return "\n".join(lines)
+
+
+def test_a_sweep_with_a_rejected_design_builds_the_others_and_exits_2(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("schema_version: 1\nextends: v7\npalm: {width_mm: 20}\n")
+    r = CliRunner().invoke(cli, ["--params", str(PARAMS), "sweep", "v7", str(bad), "--collision", "hull", "-j", "1",
+                                 "--out", str(tmp_path / "s"), "-q"])
+    assert r.exit_code == 2 and "1 built, 1 rejected" in r.output and "rejected bad: " in r.stderr
+    assert "Traceback" not in r.output
+
+
+def test_a_sweep_folder_with_a_link_out_of_it_is_refused_before_anything_is_written(tmp_path):
+    out = tmp_path / "s"
+    out.mkdir()
+    (tmp_path / "elsewhere").mkdir()
+    (out / "designs").symlink_to(tmp_path / "elsewhere")
+    r = CliRunner().invoke(cli, ["--params", str(PARAMS), "sweep", "--sample", "2", "--collision", "hull", "-j", "1",
+                                 "--out", str(out), "-q"])
+    assert r.exit_code == 1 and "is a symbolic link" in r.stderr and "fix:" in r.stderr
+    assert not list((tmp_path / "elsewhere").iterdir()) and sorted(p.name for p in out.iterdir()) == ["designs"]
 
 
 def test_a_worker_that_dies_costs_only_its_design(tmp_path):

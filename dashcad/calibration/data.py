@@ -21,6 +21,7 @@ import numpy as np
 from dashcad.errors import DashcadError
 
 MAX_LISTED = 12  # lines named per problem before "... and N more"
+MAX_BYTES = 16 << 20  # a calibration table: 400,000 rows of tracked angles; 20 x what synth writes at most
 
 
 def lines_text(lines: Sequence[int]) -> str:
@@ -100,18 +101,21 @@ def read_table(source, label: str | None = None) -> Table:
     if isinstance(source, bytes):
         raw, name = source, label or "the data"
     elif hasattr(source, "read"):
-        got = source.read()
+        got = source.read(MAX_BYTES + 1)
         raw = got.encode() if isinstance(got, str) else got
         name = label or getattr(source, "name", "the data")
     elif str(source) == "-":
-        raw, name = sys.stdin.buffer.read(), label or "stdin"
+        raw, name = sys.stdin.buffer.read(MAX_BYTES + 1), label or "stdin"
     else:
         try:
             with open(os.fspath(source), "rb") as fh:
-                raw = fh.read()
+                raw = fh.read(MAX_BYTES + 1)
         except OSError as e:
             raise DashcadError(f"cannot read {source}: {e.strerror}\n  fix:  check the path") from e
         name = label or os.fspath(source)
+    if len(raw) > MAX_BYTES:
+        raise CalibrationDataError([DataProblem(f"larger than {MAX_BYTES >> 20} MiB, more than any calibration "
+                                                "needs")], name, "split the data, or give a sample of its rows")
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
@@ -119,10 +123,14 @@ def read_table(source, label: str | None = None) -> Table:
                                    "save the data as a UTF-8 CSV file") from e
     reader = csv.reader(io.StringIO(text))
     rows, lines = [], []
-    for rec in reader:
-        if any(c.strip() for c in rec):
-            rows.append(tuple(c.strip() for c in rec))
-            lines.append(reader.line_num)
+    try:
+        for rec in reader:
+            if any(c.strip() for c in rec):
+                rows.append(tuple(c.strip() for c in rec))
+                lines.append(reader.line_num)
+    except csv.Error as e:  # a field over the csv module's limit (128 KiB), a NUL byte
+        raise CalibrationDataError([DataProblem(f"not CSV ({e})", rows=(max(1, reader.line_num),))], name,
+                                   "save the data as plain comma-separated values") from e
     if not rows:
         raise CalibrationDataError([DataProblem("no header and no rows")], name)
     return Table(rows[0], tuple(rows[1:]), tuple(lines[1:]), name, hashlib.sha256(raw).hexdigest())

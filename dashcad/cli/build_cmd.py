@@ -7,6 +7,7 @@ from pathlib import Path
 
 import click
 
+from dashcad.argtypes import Number
 from dashcad.build import BuildOptions, warm
 from dashcad.cli.progress import built, collision_option
 from dashcad.params.resolve import shown_path
@@ -30,7 +31,7 @@ from dashcad.watch import watch as watch_design
               help="If another build of DESIGN is writing OUT/<design>, wait for it (else fail at once).")
 @click.option("--watch", is_flag=True,
               help="Stay running: rebuild whenever the design file or a file it extends changes (Ctrl-C stops).")
-@click.option("--interval", type=click.FloatRange(0.05, 60.0), default=0.3, show_default=True,
+@click.option("--interval", type=Number(0.05, 60.0, "s"), default=0.3, show_default=True,
               help="With --watch: seconds between looks at the files.")
 @click.pass_obj
 def build_cmd(obj, design, out_dir, only, collision, jobs, cache_dir, force, no_preview, no_report, quiet,

@@ -9,6 +9,7 @@ import click
 import numpy as np
 
 from dashcad import families
+from dashcad.argtypes import Number
 from dashcad.errors import DashcadError
 from dashcad.params.resolve import params_dir, shown_path
 from dashcad.search import designs as dz
@@ -136,7 +137,7 @@ def crossover_cmd(obj, a, b, space_ref, seed, count, with_mutation, out_dir) -> 
 @click.argument("a")
 @click.argument("b")
 @SPACE
-@click.option("--step", "step", type=click.FloatRange(min=1e-6, min_open=False),
+@click.option("--step", "step", type=Number(1e-6, 1e3),
               help="Step size xi in normalised units (every range = 1; default: the space's).")
 @OUT
 @click.pass_obj

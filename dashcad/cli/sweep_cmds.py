@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from dashcad import families
+from dashcad.argtypes import Number
 from dashcad.cli.progress import COLLISION_HELP, CountBar, collision_option
 from dashcad.errors import DashcadError
 from dashcad.params.resolve import find_design, params_dir, shown_path
@@ -18,7 +19,7 @@ from dashcad.search import operators as op
 from dashcad.search import report, scores
 from dashcad.search.executors import EXECUTORS, executor
 from dashcad.search.space import load_space
-from dashcad.search.sweep import Runner, exclusive, run_sweep
+from dashcad.search.sweep import Runner, exclusive, no_links, run_sweep
 from dashcad.search.worker import OK, SweepConfig
 
 
@@ -69,11 +70,13 @@ def _cache(cache_dir: str | None) -> Path | None:
 def sweep_cmd(obj, designs, sample_n, seed, method, space_ref, base, out_dir, with_print, evaluate, metrics,
               with_report, no_validate, collision, jobs, kind, scheduler, cache_dir, score, quiet) -> None:
     """Build many designs (DESIGNS..., or --sample N --seed S of a design space) with a
-    shared collision cache; resumable; writes an index of every design."""
+    shared collision cache; resumable; writes an index of every design. Exits 1 if a
+    design failed, 2 if one was rejected by the validation (the others are built)."""
     if bool(designs) == bool(sample_n):
         raise DashcadError("give designs to sweep, or --sample N (not both)\n"
                            "  fix:  'dashcad sweep v3 v5 v7' or 'dashcad sweep --sample 100 --seed 0'")
     out, pdir = Path(out_dir).resolve(), _pdir(obj)
+    no_links(out)  # before the sampled designs are written into it
     space = load_space(space_ref, params_dir(pdir)) if sample_n or space_ref else None
     cfg = SweepConfig(out=out, params_dir=pdir, collision=collision, only=None if with_print else "sim",
                       cache_dir=_cache(cache_dir), validate=not no_validate,
@@ -103,6 +106,8 @@ def sweep_cmd(obj, designs, sample_n, seed, method, space_ref, base, out_dir, wi
     finally:
         ex.close()
     _summary(res, out, t_sample)
+    if res.count("failed") or res.count("rejected"):  # every design was tried; the exit code tells a script
+        click.get_current_context().exit(1 if res.count("failed") else 2)
 
 
 def _with_lock(cfg: SweepConfig, ex) -> SweepConfig:
@@ -156,8 +161,9 @@ def _summary(res, out: Path, t_sample: float) -> None:
 @click.option("--init", "init", multiple=True, help="Initial designs (the elite pool): --init v3 v5 ...")
 @click.option("--iterations", default=20, show_default=True, type=click.IntRange(0, 100_000))
 @click.option("--seed", default=0, show_default=True, type=int)
-@click.option("--step", type=click.FloatRange(min=1e-6), help="Step size xi (normalised; default: the space's).")
-@click.option("--threshold", type=float, help="Elite threshold q (default: the space's, else the lowest initial).")
+@click.option("--step", type=Number(1e-6, 1e3), help="Step size xi (normalised; default: the space's).")
+@click.option("--threshold", type=Number(-1e6, 1e6),
+              help="Elite threshold q (default: the space's, else the lowest initial).")
 @click.option("--top", default=5, show_default=True, type=click.IntRange(1, 1000), help="Top designs written to top/.")
 @click.option("--out", "out_dir", default="out/evolve", show_default=True, type=click.Path(file_okay=False))
 @run_options

@@ -7,6 +7,7 @@ problems as comments."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import os
@@ -20,10 +21,10 @@ import numpy as np
 import yaml
 
 from dashcad import __version__
-from dashcad.errors import DashcadError, ParamsError
+from dashcad.errors import DashcadError, MachineError, ParamsError
 from dashcad.params import Design, problems_with
 from dashcad.params.resolve import SCHEMA_VERSION, params_dir
-from dashcad.paths import safe_join
+from dashcad.paths import describe_os_error, safe_join
 from dashcad.search import operators as op
 from dashcad.search.space import Space, load_space
 
@@ -65,16 +66,25 @@ def design_text(name: str, extends: str, description: str, provenance: dict, bod
 
 
 def write_atomic(path: Path, text: str) -> bool:
-    """Write ``text`` unless the file already holds it; returns True if written."""
+    """Write ``text`` unless the file already holds it; returns True if written. The file
+    is whole or untouched: a failed write leaves no temporary file and is a MachineError
+    naming ``path``."""
+    data = text.encode("utf-8")
     try:
-        if path.read_text(encoding="utf-8") == text:
+        if path.is_file() and path.read_bytes() == data:
             return False
     except OSError:
         pass
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    except OSError as e:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        e.filename = None  # the message names the file meant, not the temporary one
+        raise MachineError(describe_os_error(e, f"cannot write {path}")) from e
     return True
 
 
@@ -84,6 +94,13 @@ def provenance(operation: str, space: Space, parents: list[str], seed: int | Non
     out.update({k: v for k, v in details.items() if v is not None})
     out["dashcad"] = __version__
     return out
+
+
+def need_parameters(space: Space, base: Design) -> None:
+    """Raise ParamsError naming every parameter of ``space`` the base design lacks."""
+    problems = space.problems_for(base.resolved.data, base.name)
+    if problems:
+        raise ParamsError(problems)
 
 
 def check_point(space: Space, x: np.ndarray, base: Design) -> list[str]:
@@ -139,6 +156,7 @@ def sample_designs(space: Space, n: int, seed: int, method: str, base: Design, f
     not counted. Draws come in rounds (a Latin hypercube each), sized by the acceptance
     so far to fill the missing count; the first ``n`` valid draws are kept, so the same
     seed gives the same designs whoever checks them (``check`` may run on workers)."""
+    need_parameters(space, base)
     rng = np.random.default_rng(seed)
     check = check or (lambda pts: [check_point(space, x, base) for x in pts])
     prefix = prefix or f"{space.name}-{method}-s{seed}"
@@ -173,6 +191,7 @@ def drawn_designs(space: Space, names: list[str], draw: Callable[[], np.ndarray]
     the validation rejects them, written to ``folder``; ``prov(index, draw)`` is each
     file's provenance. As :func:`sample_designs`: a rejected draw is reported, not written
     and not counted, and the same seeded ``draw`` gives the same designs."""
+    need_parameters(space, base)
     limit = max_draws or max(1000, 50 * len(names))
     out = Sampled([], [], 0)
     for i, name in enumerate(names, start=1):

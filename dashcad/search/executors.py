@@ -28,8 +28,13 @@ class WorkerDied(RuntimeError):
     """The process running an item died (it crashed twice, or the cluster gave up on it)."""
 
 
-def warm() -> None:
-    """Import what every build needs, once per worker process."""
+def warm(parent_pid: int | None = None) -> None:
+    """Import what every build needs, once per worker process; with ``parent_pid`` (a
+    local worker), die with the sweep that started it, even when it is killed with -9."""
+    if parent_pid is not None:
+        from dashcad.export.coacd_worker import die_with_parent
+        os.environ["DASHCAD_PARENT_PID"] = str(parent_pid)
+        die_with_parent()
     load_mujoco()
     import manifold3d  # noqa: F401
     import trimesh  # noqa: F401
@@ -72,7 +77,8 @@ class LocalExecutor:
     def _lane(self, k: int) -> ProcessPoolExecutor:
         if self._lanes[k] is None:
             ctx = multiprocessing.get_context("spawn")  # a clean interpreter, as on a cluster node
-            self._lanes[k] = ProcessPoolExecutor(1, mp_context=ctx, initializer=warm)
+            self._lanes[k] = ProcessPoolExecutor(1, mp_context=ctx, initializer=warm,
+                                                  initargs=(os.getpid(),))
         return self._lanes[k]
 
     def map(self, fn: Callable, items: list) -> Iterator[tuple[int, Any]]:

@@ -44,6 +44,7 @@ PARAM_KEYS = {"min", "max", "mutation", "resolution", "choices", "unit", "doc"}
 TOP_KEYS = {"schema_version", "kind", "description", "base", "default", "parameters", "search"}
 _DEFAULT_RE = re.compile(r"^default:\s*true\s*(#.*)?$", re.MULTILINE)
 SEARCH_KEYS = {"step", "threshold"}
+MAX_MAGNITUDE = 1e6  # no design parameter is a million mm or degrees: beyond it a bound is a typo
 
 
 @dataclass(frozen=True)
@@ -123,6 +124,14 @@ class Space:
         if problems:
             raise ParamsError(problems)
         return np.array(out)
+
+    def problems_for(self, data: dict, design: str) -> list[Problem]:
+        """Every parameter of the space that design ``design`` (its resolved data) lacks:
+        a key path it does not have, or a list element past its list's end."""
+        return [Problem(shown_path(self.path), f"parameters.{p.path}", MISSING,
+                        f"{design} has no {p.path}: the space cannot set it",
+                        f"use a key path {design} has ('dashcad show {design}' lists them)")
+                for p in self.params if _get(data, p) is None]
 
     def overrides(self, x: np.ndarray, base_data: dict) -> dict:
         """The nested mapping a design file lists to put a base design at point ``x``
@@ -210,7 +219,9 @@ def load_space(ref: str | Path | None, pdir: Path) -> Space:
         raise ParamsError(problems)
     ck = _Checker(shown, lines)
     ck.top(data)
-    params = tuple(p for p in (ck.param(k, v) for k, v in (data.get("parameters") or {}).items()) if p)
+    listed = data.get("parameters")
+    params = tuple(p for p in (ck.param(k, v) for k, v in (listed.items() if isinstance(listed, dict) else ()))
+                   if p)
     search = ck.search(data.get("search") or {})
     if ck.problems:
         raise ParamsError(ck.problems)
@@ -272,6 +283,10 @@ class _Checker:
                 self.bad(key + (k,), MISSING, f"a numeric parameter needs {k}", f"add {k}: <number>")
             elif v is not None and (not isinstance(v, int | float) or isinstance(v, bool) or not math.isfinite(v)):
                 self.bad(key + (k,), v, "must be a number", f"write a number for {k}")
+                vals[k] = None
+            elif v is not None and abs(v) > MAX_MAGNITUDE:
+                self.bad(key + (k,), v, f"must lie within +-{MAX_MAGNITUDE:g} (mm, degrees)",
+                         f"write the {k} in the design's units")
                 vals[k] = None
         lo, hi, mut, res = vals["min"], vals["max"], vals["mutation"], vals["resolution"]
         if lo is not None and hi is not None and not lo < hi:

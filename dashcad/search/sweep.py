@@ -22,7 +22,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from dashcad.errors import DashcadError
+from dashcad.errors import DashcadError, MachineError
 from dashcad.search import index
 from dashcad.search.worker import OK, Item, SweepConfig, run_item
 
@@ -67,10 +67,24 @@ class Journal:
             f.flush()
 
 
+def no_links(folder: Path) -> None:
+    """Refuse a sweep folder holding a symbolic link: the journal, the index, the design
+    files and the builds are written only inside the folder."""
+    try:
+        links = sorted(p.name for p in Path(folder).iterdir() if p.is_symlink())
+    except OSError:
+        return  # not there yet (or unreadable: writing it says so)
+    if links:
+        raise MachineError(f"{Path(folder) / links[0]} is a symbolic link: a sweep writes only inside its folder "
+                           f"{folder}\n  fix:  remove the link{'s' if len(links) > 1 else ''} "
+                           f"({', '.join(links)}), or give the sweep another --out")
+
+
 @contextlib.contextmanager
 def exclusive(folder: Path) -> Iterator[None]:
     """One sweep at a time in a folder (released even when the process is killed)."""
     import fcntl
+    no_links(folder)
     folder.mkdir(parents=True, exist_ok=True)
     with open(folder / ".lock", "w") as f:
         try:

@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from dashcad.argtypes import Number
 from dashcad.calibration.data import CalibrationDataError, ClampWarning, columns, range_problems, read_table, to_csv
 from dashcad.calibration.parity import Panel, parity_png
 from dashcad.calibration.writeback import check_target, write_design
@@ -154,7 +155,7 @@ def _fit_output(d, res, s, dt, as_json, picture, target, written) -> None:
 @click.option("--from-glove", is_flag=True, help="Rows are glove angles: the design's teleop mapping first.")
 @click.option("--units", type=click.Choice(("norm", "deg", "rad")), default=None,
               help="Unit of the joint angles (default norm; deg with --from-glove).")
-@click.option("--coupling", type=float, default=None, help="With --inverse: dip = COUPLING * pip.")
+@click.option("--coupling", type=Number(-100.0, 100.0), default=None, help="With --inverse: dip = COUPLING * pip.")
 @click.pass_obj
 def apply_cmd(obj, design, data, ticks, as_json, inverse, from_glove, units, coupling) -> None:
     """Map joint angles to motor commands with the design's calibration.

@@ -196,7 +196,7 @@ def finger_problems(finger: np.ndarray, lines: np.ndarray, fingers: Sequence[str
         if f == "" or (fingers is not None and f not in fingers):
             bad.setdefault(f or "(empty)", []).append(int(line))
     allowed = f" (the fingers are {', '.join(fingers)})" if fingers is not None else ""
-    return [DataProblem(f"{f!r} is not a finger of the design{allowed}", rows=tuple(r), columns=("finger",))
+    return [DataProblem(f"'{f}' is not a finger of the design{allowed}", rows=tuple(r), columns=("finger",))
             for f, r in bad.items()]
 
 
