@@ -65,6 +65,7 @@ BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
     f"{chr(98 + i)}: &{chr(98 + i)} [*{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, "
     f"*{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}]\n" for i in range(9))
 FIX = "fix:"
+SPACE = (REPO / "params" / "space-table7.1.yaml").read_text()
 
 
 def _chain(n: int) -> dict:
@@ -280,6 +281,31 @@ CASES = [
     Case("synth-on-coupons", ["calibrate", "synth", "parallelogram-coupons", "--rows", "5", "--noise", "0.01"], 2,
          ["nothing to calibrate", FIX]),
     Case("params-not-a-folder", ["--params", "pfile", "list"], 2, ["--params"], {"pfile": "x"}, params=False),
+    # --- design spaces, search options, big or odd data ---
+    Case("space-huge-bounds", ["sample", "-n", "2", "--space", "sp.yaml", "--out", "out/d"], 2,
+         ["sp.yaml", "palm.width_mm.min", "within", FIX],
+         {"sp.yaml": SPACE.replace("min: 69, max: 99", "min: -1e308, max: 1e308")}),
+    Case("space-key-the-base-lacks", ["sample", "-n", "2", "--space", "sp.yaml", "--out", "out/d"], 2,
+         ["position_mm[7]", "nosuch_mm", "v5 has no", FIX],
+         {"sp.yaml": SPACE.replace("fingers.if.position_mm[0]", "fingers.if.position_mm[7]")
+          .replace("finger.distal_length_mm", "finger.nosuch_mm")}),
+    Case("space-parameters-a-list", ["sample", "-n", "2", "--space", "sp.yaml", "--out", "out/d"], 2,
+         ["sp.yaml", "parameters", FIX],
+         {"sp.yaml": "schema_version: 1\nkind: design_space\nbase: v5\nparameters: [1, 2]\n"}),
+    Case("interpolate-step-nan", ["interpolate", "v5", "v7", "--step", "nan", "--out", "out/d"], 2,
+         ["--step", "not a finite number"]),
+    Case("evolve-threshold-inf", ["evolve", "--threshold", "inf", "--iterations", "1", "--out", "out/e"], 2,
+         ["--threshold", "not a finite number"]),
+    Case("watch-interval-nan", ["build", "v7", "--watch", "--interval", "nan"], 2, ["--interval", "not a finite"]),
+    Case("apply-coupling-nan", ["calibrate", "apply", "v7", "--inverse", "--coupling", "nan", "data.csv"], 2,
+         ["--coupling", "not a finite number"], {"data.csv": "finger,motor0,motor1,motor2\nif,0,0,0\n"}),
+    Case("fit-field-too-long", ["calibrate", "fit", "v7", "data.csv"], 2, ["data.csv", "line 2", "not CSV", FIX],
+         {"data.csv": "finger,mcp_side,mcp_fwd,pip,dip,motor0,motor1,motor2\nif," + "9" * 200_000 + ",0,0,0,0,0,0\n"}),
+    Case("fit-data-too-big", ["calibrate", "fit", "v7", "data.csv"], 2, ["data.csv", "larger than 16 MiB", FIX],
+         {"data.csv": "finger,mcp_side,mcp_fwd,pip,dip,motor0,motor1,motor2\n" + "if,0,0,0,0,0,0,0\n" * 1_100_000}),
+    Case("sample-file-is-a-folder", ["sample", "-n", "2", "--seed", "0", "--out", "out/d"], 1,
+         ["cannot write", "out/d/space-table7.1-lhs-s0-00044.yaml", "folder of that name", FIX],
+         {"out/d/space-table7.1-lhs-s0-00044.yaml/x": "x"}),
 ]
 
 
