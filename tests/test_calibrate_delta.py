@@ -192,7 +192,12 @@ def test_bad_delta_data_exits_2_naming_lines_and_columns(tmp_path):
     h = np.repeat(np.linspace(2, 38, 40)[:, None], 3, axis=1)
     P, _ = vkin.fk(NOMINAL, h)
     err = _bad(tmp_path, dfit.DeltaRows(h, P).to_csv())
-    assert "cannot tell" in err or "do not depend" in err
+    assert "columns h1, h2, h3: the actuators move along only 1 independent direction" in err
+    # never moved at all, the tracker's noise on the positions (the fit would pin an offset at its bound)
+    rng = np.random.default_rng(0)
+    still = dfit.DeltaRows(np.full((40, 3), 10.0), vkin.fk(NOMINAL, np.full((40, 3), 10.0))[0]
+                           + rng.normal(0, 0.5, (40, 3)))
+    assert "the actuators never move" in _bad(tmp_path, still.to_csv())
     r = run("calibrate", "delta", "v5", str(tmp_path / "bad.csv"))
     assert r.exit_code == 2 and "dashcad calibrate fit" in r.stderr
     with pytest.raises(CalibrationDataError):

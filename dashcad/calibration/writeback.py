@@ -8,6 +8,7 @@ file that does not validate is removed again, so a failed write leaves nothing b
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from collections.abc import Callable
@@ -16,8 +17,9 @@ from typing import Any
 
 import yaml
 
-from dashcad.errors import DashcadError
+from dashcad.errors import DashcadError, MachineError
 from dashcad.params.resolve import SCHEMA_VERSION, extends_target, shown_path
+from dashcad.paths import describe_os_error
 
 
 def check_target(path: str | os.PathLike, suffixes: tuple[str, ...] = (".yaml", ".yml")) -> Path:
@@ -29,25 +31,50 @@ def check_target(path: str | os.PathLike, suffixes: tuple[str, ...] = (".yaml", 
     if p.exists():
         raise DashcadError(f"{shown_path(p)} already exists: a calibration is written to a new file, never over "
                            "an existing one\n  fix:  pick another name (e.g. add -cal2)")
+    if parent.exists() and not parent.is_dir():
+        raise DashcadError(f"cannot write '{path}': '{parent}' is a file, not a folder\n"
+                           "  fix:  give a path inside a folder")
     if not parent.is_dir():
         raise DashcadError(f"cannot write '{path}': folder '{parent}' does not exist\n  fix:  create it first")
     if not os.access(parent, os.W_OK):
-        raise DashcadError(f"cannot write '{path}': permission denied\n  fix:  choose a writable folder")
+        raise MachineError(f"cannot write '{path}': the folder is not writable"
+                           f"{' (a read-only file system)' if _read_only(parent) else ''}\n"
+                           "  fix:  choose a folder you can write to")
     return p
 
 
-def create_exclusive(path: Path, data: bytes) -> None:
-    """Write ``data`` to a new file ``path``, atomically; DashcadError if it exists."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+def _read_only(folder: Path) -> bool:
     try:
+        return bool(os.statvfs(folder).f_flag & os.ST_RDONLY)
+    except OSError:
+        return False
+
+
+def create_exclusive(path: Path, data: bytes) -> None:
+    """Write ``data`` to a new file ``path``, atomically, with the permissions the user's
+    umask gives new files; DashcadError if it exists, MachineError (naming ``path``) if
+    it cannot be written."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    except OSError as e:
+        e.filename = None
+        raise MachineError(describe_os_error(e, f"cannot write {shown_path(path)}")) from e
+    try:
+        mask = os.umask(0)
+        os.umask(mask)
+        os.fchmod(fd, 0o666 & ~mask)  # mkstemp makes 0600: a data file is as readable as any other
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         try:
             os.link(tmp, path)  # fails if path exists: never overwrite
         except FileExistsError:
             raise DashcadError(f"{shown_path(path)} already exists\n  fix:  pick another name") from None
+    except OSError as e:
+        e.filename = None
+        raise MachineError(describe_os_error(e, f"cannot write {shown_path(path)}")) from e
     finally:
-        os.unlink(tmp)
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
 
 
 def extends_name(parent: Path, child: Path) -> str:

@@ -11,6 +11,7 @@ import click
 from dashcad.cli.progress import Reporter, collision_option
 from dashcad.errors import DashcadError
 from dashcad.family import EvalOptions
+from dashcad.paths import check_new_file
 from dashcad.render import checked_png_path
 
 
@@ -103,7 +104,7 @@ def evaluate_cmd(obj, designs, compare, objects, scales, forces, trials, seed, n
         (Path(out_dir) / "evaluate").mkdir(parents=True, exist_ok=True)
     png = checked_png_path(png_path or str(Path(out_dir) / "evaluate" / f"{stem}.png"))
     json_file = Path(json_path or Path(out_dir) / "evaluate" / f"{stem}.json")
-    _writable(json_file)
+    check_new_file(json_file)  # before the benchmark runs: proven writable with a probe
     if len(loaded) > 1 and not compare:
         raise DashcadError("several designs given\n  fix:  add --compare to score them side by side")
     for d in loaded:
@@ -136,14 +137,6 @@ def evaluate_cmd(obj, designs, compare, objects, scales, forces, trials, seed, n
     json_file.write_text(json.dumps(reports if len(reports) > 1 else reports[0], indent=1) + "\n")
     ev.plot(reports, png)
     click.echo(f"report: {json_file}\npicture: {png}")
-
-
-def _writable(p: Path) -> None:
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise DashcadError(f"cannot write '{p}': folder '{parent}' does not exist\n  fix:  create it first")
-    if p.exists() and p.is_dir():
-        raise DashcadError(f"cannot write '{p}': it is a folder\n  fix:  give a file name")
 
 
 def _measure(ev, design, opts: EvalOptions, quiet: bool) -> None:

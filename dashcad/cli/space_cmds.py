@@ -12,6 +12,7 @@ from dashcad import families
 from dashcad.argtypes import Number
 from dashcad.errors import DashcadError
 from dashcad.params.resolve import params_dir, shown_path
+from dashcad.paths import NAME_RULE, is_safe_name
 from dashcad.search import designs as dz
 from dashcad.search import operators as op
 from dashcad.search.space import load_space
@@ -56,7 +57,8 @@ def drawn(res: dz.Sampled, what: str, of: str) -> None:
 @click.option("--method", type=click.Choice(op.METHODS), default="lhs", show_default=True,
               help="Latin hypercube or uniform sampling.")
 @click.option("--base", help="Design the samples extend (default: the space's base).")
-@click.option("--prefix", help="Name prefix of the files (default <space>-<method>-s<seed>).")
+@click.option("--prefix", callback=lambda ctx, param, v: _file_name(v),
+              help="Name prefix of the files (default <space>-<method>-s<seed>).")
 @OUT
 @click.pass_obj
 def sample_cmd(obj, space_ref, count, seed, method, base, prefix, out_dir) -> None:
@@ -70,6 +72,12 @@ def sample_cmd(obj, space_ref, count, seed, method, base, prefix, out_dir) -> No
                f"{res.draws} draws, {len(res.rejected)} rejected by the validation")
     for n, rule in dz.rejection_reasons(res.rejected):
         click.echo(f"  {n:6d} x {rule}")
+
+
+def _file_name(value: str | None) -> str | None:
+    if value is not None and not is_safe_name(value):
+        raise click.BadParameter(f"'{value}' is not one file name: {NAME_RULE}", param_hint="'--prefix'")
+    return value
 
 
 def _need_base(space) -> str:

@@ -153,6 +153,10 @@ def find_design(design: str, pdir: Path) -> Path:
     if as_path.suffix in (".yaml", ".yml") or os.sep in design or "/" in design:
         if as_path.is_file():
             return as_path
+        if as_path.exists():
+            what = "a folder" if as_path.is_dir() else "not a regular file"
+            raise DesignNotFound(f"'{design}' is {what}, not a design file\n"
+                                 "  fix:  give the path of a design's YAML file")
         raise DesignNotFound(
             f"design file '{design}' does not exist\n  fix:  check the path, or give a design "
             f"name from {shown_path(pdir)}/ (see 'dashcad list')")

@@ -128,6 +128,22 @@ def _jac_fd(f, x, scale):
     return Jm
 
 
+MIN_SPREAD_MM = 1.0  # rms spread of the commands along their least-moved direction
+
+
+def _command_spread(H: np.ndarray) -> list[DataProblem]:
+    """The commanded positions must move the actuators independently: the rows' spread
+    along every direction of (h1, h2, h3) at least MIN_SPREAD_MM (rms)."""
+    sv = np.linalg.svd(H - H.mean(axis=0), compute_uv=False) / math.sqrt(max(len(H), 1))
+    free = int(np.sum(sv >= MIN_SPREAD_MM))
+    if free == 3:
+        return []
+    how = "never move" if free == 0 else f"move along only {free} independent direction{'s' if free > 1 else ''}"
+    return [DataProblem(f"the actuators {how} (rms spread {', '.join(f'{x:.2g}' for x in sv)} mm; each needs "
+                        f"{MIN_SPREAD_MM:g} mm or more): move each actuator on its own across the travel",
+                        columns=("h1", "h2", "h3"))]
+
+
 def _identifiability(Jm: np.ndarray, max_cond: float) -> list[DataProblem]:
     norms = np.linalg.norm(Jm, axis=0)
     dead = [FITTED[j] for j in range(Jm.shape[1]) if norms[j] < 1e-9 * max(norms.max(), 1e-300)]
@@ -168,7 +184,7 @@ def calibrate(nominal, rows: DeltaRows, *, residual: str = "task", hold: str = "
     f = _residual_fn(rows, residual)
     scale = np.array([10.0, 10.0, 1.0, 1.0, 1.0, 1.0])
     fi = residual if residual != "fk" else "task"  # identifiability: the cheap residual has the same null space
-    problems = _identifiability(_jac_fd(_residual_fn(rows, fi), x0, scale), max_cond)
+    problems = _command_spread(rows.H) or _identifiability(_jac_fd(_residual_fn(rows, fi), x0, scale), max_cond)
     if problems:
         raise CalibrationDataError(problems, source)
     t0 = time.perf_counter()
