@@ -260,6 +260,17 @@ def test_deterministic_for_a_seed_and_resumable(eval_root, tmp_path):
     other_seed = evaluate_design(design("v7"), opts(eval_root, cache=str(tmp_path / "a"), **{**kw, "seeds": (6,)}),
                                  quiet, bench=small_bench())
     assert other_seed["instances"][0]["chosen_candidate"] == first["instances"][0]["chosen_candidate"]
+    # damaged entries (an edited number, a wrong shape, garbage) are said, deleted and recomputed: the same numbers
+    entries = sorted(store.glob("*.json"))
+    search_entry = next(f for f in entries if f.name.startswith("search-sphere"))
+    search_entry.write_text(search_entry.read_text().replace('"chosen": ', '"chosen": 1', 1))
+    eval_entry = next(f for f in entries if f.name.startswith("eval-cross3d"))
+    eval_entry.write_text('[[{"result": "teleported"}]]')
+    next(f for f in entries if f.name.startswith("eval-sphere")).write_bytes(b"\xff\x00")
+    healed = evaluate_design(design("v7"), opts(eval_root, cache=str(tmp_path / "a"), **kw), quiet,
+                             bench=small_bench())
+    assert healed["instances"] == first["instances"]
+    assert len(healed["warnings"]) == 3 and all("damaged: deleted and recomputed" in w for w in healed["warnings"])
 
 
 # the command -------------------------------------------------------------------------------

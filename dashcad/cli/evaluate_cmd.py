@@ -131,6 +131,9 @@ def evaluate_cmd(obj, designs, compare, objects, scales, forces, trials, seed, n
             reports.append(ev.run(d, opts, rep))
         finally:
             rep.close()
+    for r in reports:
+        for w in r.get("warnings", []):
+            click.echo(f"warning: {w}", err=True)
     click.echo(ev.table(reports))
     if len(reports) > 1:
         click.echo(f"total wall time {time.perf_counter() - t0:.1f} s")

@@ -17,6 +17,7 @@ same numbers; so does a second run with more seeds.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -47,7 +48,7 @@ from dashcad.families.hand.evaluate.score import instance_score
 from dashcad.family import EvalOptions, Progress
 from dashcad.mujoco_env import load_mujoco
 
-BENCH_VERSION = 1  # bump when what an episode simulates or how it is judged changes
+BENCH_VERSION = 2  # bump when what an episode simulates, how it is judged or how it is stored changes
 DEFAULT_BACKEND = "rollout"  # measured faster on 2 cores (README "Evaluate: speed")
 
 
@@ -101,25 +102,49 @@ def busy_pct(a, b) -> dict | None:
 
 
 class Store:
-    """Results on disk, one JSON file per stage and instance, written atomically."""
+    """Results on disk, one JSON file per stage and instance, written atomically. Each
+    file holds its name, a format number and the SHA-256 of its value: an entry that
+    fails any of them (damaged, edited, from another stage or version) is deleted and
+    recomputed, and its name kept in ``healed`` for the report's warnings."""
+
+    FORMAT = 2
 
     def __init__(self, root: Path):
         self.root = root
+        self.healed: list[str] = []
 
     def get(self, name: str):
+        path = self.root / f"{name}.json"
         try:
-            return json.loads((self.root / f"{name}.json").read_text())
-        except (OSError, ValueError):
+            raw = path.read_bytes()
+        except OSError:
             return None
+        try:
+            entry = json.loads(raw)
+            ok = (isinstance(entry, dict) and entry.get("format") == self.FORMAT and entry.get("name") == name
+                  and entry.get("sha256") == _digest(entry.get("value")))
+        except (ValueError, RecursionError):
+            ok = False
+        if ok:
+            return entry["value"]
+        self.healed.append(name)
+        with contextlib.suppress(OSError):
+            path.unlink()
+        return None
 
     def put(self, name: str, value) -> None:
+        entry = {"format": self.FORMAT, "name": name, "sha256": _digest(value), "value": value}
         try:
             self.root.mkdir(parents=True, exist_ok=True)
             tmp = self.root / f".{name}.{os.getpid()}.tmp"
-            tmp.write_text(json.dumps(value, sort_keys=True))
+            tmp.write_text(json.dumps(entry, sort_keys=True))
             os.replace(tmp, self.root / f"{name}.json")
         except OSError:
             pass  # an unwritable cache only costs time
+
+
+def _digest(value) -> str:
+    return hashlib.sha256(json.dumps(value, sort_keys=True).encode()).hexdigest()
 
 
 def default_cache_root(opts: EvalOptions) -> Path:
@@ -194,7 +219,11 @@ def evaluate_design(design, opts: EvalOptions, progress: Progress, scene: SceneO
     finally:
         if runner is not None:
             runner.close()
-    return report(design, bench, cmap.source, rows, opts.seeds, timing.plain(backend, jobs))
+    out = report(design, bench, cmap.source, rows, opts.seeds, timing.plain(backend, jobs))
+    if store.healed:  # said, and recomputed: the numbers are those of a clean cache
+        out["warnings"] = [f"the evaluation cache entry {n} ({store.root}) was damaged: deleted and recomputed"
+                           for n in store.healed]
+    return out
 
 
 def planned(bench: Benchmark, seeds: int) -> int:
