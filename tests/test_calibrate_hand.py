@@ -372,8 +372,10 @@ def test_every_problem_is_reported_at_once(tmp_path):
     recs = [r.split(",") for r in GOOD] + [["if", "0.1", "0.2"]]
     recs[0][3] = "x"
     recs[1][0] = "pinky"
+    recs[2][4] = "1e308"  # a value out of range beside cells that are not numbers: all of them at once
     err = _bad(tmp_path, HEADER + "\n" + "\n".join(",".join(r) for r in recs) + "\n")
-    assert "3 problems" in err and "line 5: wrong number of fields" in err and "'pinky'" in err
+    assert "4 problems" in err and "line 5: wrong number of fields" in err and "'pinky'" in err
+    assert "column dip; line 4: outside [0, 1] (e.g. 1e+308)" in err
 
 
 def test_other_families_and_bad_options_exit_2(tmp_path):

@@ -183,10 +183,14 @@ class Columns:
     lines: np.ndarray
 
 
-def columns(table: Table, numeric: Sequence[str], text: Sequence[str] = (), text_check=None) -> Columns:
+def columns(table: Table, numeric: Sequence[str], text: Sequence[str] = (), text_check=None,
+            collect: list | None = None) -> Columns:
     """Check the header has exactly ``text`` + ``numeric`` columns and every numeric cell is a
     finite number (and ``text_check(text columns, lines) -> problems`` of the text cells);
-    raise CalibrationDataError naming every bad cell's lines and column."""
+    raise CalibrationDataError naming every bad cell's lines and column. With ``collect``,
+    the cells' problems are appended to it instead and the bad cells come back as NaN, so
+    the caller's own checks (ranges) report with them, all together; a wrong header or no
+    rows still raises at once."""
     want = tuple(text) + tuple(numeric)
     problems = header_problems(table.header, want)
     if problems:
@@ -218,10 +222,12 @@ def columns(table: Table, numeric: Sequence[str], text: Sequence[str] = (), text
         problems += text_check(texts, np.array(lines, dtype=int))
     for (c, kind), rs in bad.items():
         problems.append(DataProblem(KIND_TEXT[kind], rows=tuple(rs), columns=(c,)))
-    if not vals and not problems:
-        problems.append(DataProblem("no data rows (only a header)"))
-    if problems:
+    if not vals:
+        raise CalibrationDataError(problems or [DataProblem("no data rows (only a header)")], table.label)
+    if problems and collect is None:
         raise CalibrationDataError(problems, table.label)
+    if collect is not None:
+        collect += problems
     return Columns({c: tuple(v) for c, v in texts.items()}, np.array(vals, dtype=float).reshape(len(vals), -1),
                    np.array(lines, dtype=int))
 

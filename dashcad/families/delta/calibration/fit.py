@@ -56,13 +56,14 @@ class DeltaRows:
 def rows_from_table(table: Table, delta=None) -> DeltaRows:
     """Validate rows h1,h2,h3,x,y,z (mm); with ``delta``, commanded positions outside its
     usable travel [h_min, h_max] are problems too."""
-    cols = columns(table, COLUMNS)
+    problems: list = []  # the cells' and the travel's, reported together
+    cols = columns(table, COLUMNS, collect=problems)
     V = cols.numbers
     if delta is not None:
-        problems = range_problems(V[:, :3], cols.lines, COLUMNS[:3], delta.h_min, delta.h_max,
-                                  f"the usable travel [{delta.h_min:g}, {delta.h_max:g}] mm", 1e-6)
-        if problems:
-            raise CalibrationDataError(problems, table.label)
+        problems += range_problems(V[:, :3], cols.lines, COLUMNS[:3], delta.h_min, delta.h_max,
+                                   f"the usable travel [{delta.h_min:g}, {delta.h_max:g}] mm", 1e-6)
+    if problems:
+        raise CalibrationDataError(problems, table.label)
     return DeltaRows(V[:, :3], V[:, 3:], cols.lines)
 
 

@@ -167,9 +167,9 @@ def rows_from_table(table: Table, *, with_motors: bool = True, joint_units: str 
     [,motor0,motor1,motor2]``; raise CalibrationDataError naming every bad line and column."""
     if joint_units not in JOINT_UNITS or motor_units not in MOTOR_UNITS:
         raise ValueError(f"units: joints {joint_units!r}, motors {motor_units!r}")
-    cols = columns(table, JOINTS + (MOTORS if with_motors else ()), ("finger",), finger_check(fingers))
+    problems: list[DataProblem] = []  # the cells' and the ranges', reported together
+    cols = columns(table, JOINTS + (MOTORS if with_motors else ()), ("finger",), finger_check(fingers), problems)
     finger, V, lines = np.array(cols.text["finger"], dtype=str), cols.numbers, cols.lines
-    problems = []
     ranges = ranges_in(ranges_deg or {}, joint_units)
     J = normalise_joints(V[:, :4], joint_units, ranges)
     for k, j in enumerate(JOINTS):
@@ -177,7 +177,7 @@ def rows_from_table(table: Table, *, with_motors: bool = True, joint_units: str 
         what = "[0, 1]" if joint_units == "norm" else f"{j}'s range [{lo:.4g}, {hi:.4g}] {joint_units} (the model's)"
         problems += range_problems(J[:, k:k + 1], lines, (j,), 0.0, 1.0, what, TOL, V[:, k:k + 1])
     M = None
-    if with_motors:
+    if with_motors and (motor_units == "norm" or not problems):  # ticks and angles need each row's finger
         M, more = _motors(V[:, 4:7], finger, lines, motor_units, drive)
         problems += more
     if problems:
