@@ -55,6 +55,10 @@ def test_a_short_run_is_reproducible_for_its_seed(runs):
     ga, gb = genealogy(a), genealogy(b)
     assert ga == gb and len(ga["history"]) == 21
     assert (a / "elite.csv").read_text().replace(str(a), "") == (b / "elite.csv").read_text().replace(str(b), "")
+    idx = json.loads((a / "index.json").read_text())  # the sweep's index of every design it built
+    built = {e["name"] for e in ga["entries"] if e["status"] in ("built", "up to date") and e["role"] != "init"}
+    assert idx["sweep"]["search"] == "evolve" and built <= {d["name"] for d in idx["designs"]}
+    assert (a / "index.csv").read_text().count("\n") == len(idx["designs"]) + 1
 
 
 def test_every_stone_is_recorded_and_only_good_ones_join_the_pool(runs):

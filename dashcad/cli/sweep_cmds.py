@@ -15,8 +15,8 @@ from dashcad.errors import DashcadError
 from dashcad.params.resolve import find_design, params_dir, shown_path
 from dashcad.search import designs as dz
 from dashcad.search import evolve as evo
+from dashcad.search import index, report, scores
 from dashcad.search import operators as op
-from dashcad.search import report, scores
 from dashcad.search.executors import EXECUTORS, executor
 from dashcad.search.space import load_space
 from dashcad.search.sweep import Runner, exclusive, no_links, run_sweep
@@ -191,6 +191,8 @@ def evolve_cmd(obj, more_init, space_ref, init, iterations, seed, step, threshol
             result = evo.run(space, start, settings, runner, progress=lambda i, n, r: bar(i, n))
             name = next((r.get("score_name") for r in runner.records.values() if r.get("score_name")), cfg.score)
             paths = report.write(out, space, settings, result, name)
+            index.write(out, list(runner.records.values()), runner.cfg,
+                        {"search": "evolve", "seed": seed, "space": space.name})
     finally:
         bar.close()
         ex.close()
