@@ -258,3 +258,20 @@ def test_hulls_stand_proud_of_the_visual_mesh_only_over_filled_cavities():
     for job in _jobs("v7"):
         env = solid64(job.vertices, job.faces)
         assert (visual[job.name] - env).volume() <= 1e-6 * visual[job.name].volume(), job.name
+
+
+@pytest.mark.parametrize("contains", [True, False])
+def test_the_fit_of_a_hull_that_holds_its_solid_matches_the_closed_form(contains):
+    """An L (two 10 mm thick slabs) and its convex hull: the hull adds the 10 x 10
+    triangle over the inner corner (500 mm^3 of 3000, 16.67 %), whose slanted face stands
+    at most 5 mm (its middle) off the L; measured without booleans (``contains``) and
+    with them, the same."""
+    ell = Manifold.cube([20, 10, 10]) + Manifold.cube([10, 20, 10])
+    h = ell.hull()
+    got = fit([h], ell, contains=contains)
+    assert got.excess_pct == pytest.approx(100 * 500 / 3000, abs=1e-6)
+    assert got.outside_pct == pytest.approx(100 * 500 / 3000, abs=1e-6)
+    assert got.missing_pct == pytest.approx(0.0, abs=1e-9) and got.inward_mm == pytest.approx(0.0, abs=1e-9)
+    assert got.outward_mm == pytest.approx(5.0, abs=1e-6 if contains else 0.05)
+    same = fit([Manifold.cube([20, 20, 10]).hull()], Manifold.cube([20, 20, 10]), contains=contains)  # its own hull
+    assert same.excess_pct == pytest.approx(0.0, abs=1e-9) and same.outward_mm == 0.0

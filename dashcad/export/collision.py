@@ -183,7 +183,7 @@ def load_entry(path: Path, key: str) -> list[tuple[np.ndarray, np.ndarray]]:
     return hulls_of(cachefile.load(path, KIND, FORMAT, key))
 
 
-FIT_FORMAT = 1  # bump when Fit's fields or the deviation measurement change
+FIT_FORMAT = 2  # bump when Fit's fields or the deviation measurement change
 FIT_KIND = "fit"
 
 
@@ -197,19 +197,22 @@ class FitCache:
         self.dir = root / "fit" if root is not None else None
         self.warnings = warnings
 
-    def key(self, job: Job, hull_points: list[np.ndarray], sampling: tuple[float, int]) -> str:
+    def key(self, job: Job, hull_points: list[np.ndarray], sampling: tuple[float, int],
+            contains: bool = False) -> str:
         pts = {f"p{i}": np.asarray(v, dtype=np.float64) for i, v in enumerate(hull_points)}
         mesh = cachefile.digest({"v": np.asarray(job.vertices, dtype=np.float64),
                                  "f": np.asarray(job.faces, dtype=np.int64)})  # exact: sampling follows the order
-        blob = json.dumps({"mesh": mesh, "hulls": cachefile.digest(pts),
+        blob = json.dumps({"mesh": mesh, "hulls": cachefile.digest(pts), "contains": contains,
                            "sampling": list(sampling), "format": FIT_FORMAT}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def get(self, job: Job, hull_points: list[np.ndarray], sampling: tuple[float, int],
-            compute: Callable[[], Fit]) -> Fit:
+            compute: Callable[[], Fit], contains: bool = False) -> Fit:
+        """The fit ``compute()`` measures (``contains``: the way of :func:`containing_fit`,
+        part of the key, as the two ways sample differently)."""
         if self.dir is None:
             return compute()
-        key = self.key(job, hull_points, sampling)
+        key = self.key(job, hull_points, sampling, contains)
         path = self.dir / f"{key}.npz"
         if path.is_file():
             try:
@@ -347,9 +350,10 @@ class Pending:
         for job in self._jobs:
             r = results[job.name]
             if r.fit is None:
+                holds = r.method in ("hull", "convex")  # the convex hull of the envelope's own vertices
                 r.fit = self._fits.get(job, [v for v, _ in r.hulls], self._sampling,
-                                       lambda r=r, job=job: measure(r.hulls, job, *self._sampling,
-                                                                    contains=r.method in ("hull", "convex")))
+                                       lambda r=r, job=job, holds=holds: measure(r.hulls, job, *self._sampling,
+                                                                                 contains=holds), holds)
             r.excess_pct = r.fit.excess_pct
             if job.name in self._notes:
                 r.note = "; ".join(n for n in (self._notes[job.name], r.note) if n)
