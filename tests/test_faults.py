@@ -236,39 +236,29 @@ def test_a_full_disk_is_a_one_line_message_and_the_previous_build_survives(tmp_p
     assert r.exit_code == 1 and "No space left on device" in r.stderr and is_complete(tmp_path / "o" / "v7")
 
 
-def test_a_read_only_output_folder(tmp_path, previous_build):
-    out = tmp_path / "ro"
+@pytest.mark.parametrize("how", ["read-only", "full"])
+def test_an_output_folder_that_takes_no_writes(tmp_path, previous_build, how):
+    """Read-only or full: an up-to-date build is up to date; a forced one fails in one
+    clear line and the build in place survives."""
+    out = tmp_path / how
     if not _mount_tmpfs(out, 16384):
         pytest.skip("mounting a tmpfs needs root")
     try:
         shutil.copytree(previous_build, out / "v7")
-        subprocess.run(["mount", "-o", "remount,ro", str(out)], check=True)
+        if how == "read-only":
+            subprocess.run(["mount", "-o", "remount,ro", str(out)], check=True)
+        else:  # every block taken (the lock file cannot be written)
+            with open(out / "filler", "wb") as f, contextlib.suppress(OSError):
+                while True:
+                    f.write(b"\0" * 65536)
+                    f.flush()
         base = ["--params", str(previous_build.parents[1] / "params"), "build", "v7", "--out", str(out),
                 "--collision", "hull", "--no-preview", "--no-report", "-q", "--cache", str(tmp_path / "c")]
         r = CliRunner().invoke(cli, base)
-        assert r.exit_code == 0 and "up to date" in r.output  # nothing to write: fine
+        assert r.exit_code == 0 and "up to date" in r.output, r.output  # nothing to write: fine
         r = CliRunner().invoke(cli, [*base, "--force"])
-        assert r.exit_code == 1 and "Read-only file system" in r.stderr and "--out" in r.stderr
-        assert is_complete(out / "v7")
-    finally:
-        _umount(out)
-
-
-def test_an_up_to_date_build_on_a_full_disk_is_up_to_date(tmp_path, previous_build):
-    out = tmp_path / "full"
-    if not _mount_tmpfs(out, 16384):
-        pytest.skip("mounting a tmpfs needs root")
-    try:
-        shutil.copytree(previous_build, out / "v7")
-        # every block taken (the lock file cannot be written)
-        with open(out / "filler", "wb") as f, contextlib.suppress(OSError):
-            while True:
-                f.write(b"\0" * 65536)
-                f.flush()
-        base = ["--params", str(previous_build.parents[1] / "params"), "build", "v7", "--out", str(out),
-                "--collision", "hull", "--no-preview", "--no-report", "-q", "--cache", str(tmp_path / "c")]
-        r = CliRunner().invoke(cli, base)
-        assert r.exit_code == 0 and "up to date" in r.output, r.output
+        said = "Read-only file system" if how == "read-only" else "No space left on device"
+        assert r.exit_code == 1 and said in r.stderr and "fix:" in r.stderr, r.stderr
         assert is_complete(out / "v7")
     finally:
         _umount(out)

@@ -66,12 +66,7 @@ def sample_cmd(obj, space_ref, count, seed, method, base, prefix, out_dir) -> No
     space = space_of(obj, space_ref)
     base_d = obj["load"](base or _need_base(space))
     res = dz.sample_designs(space, count, seed, method, base_d, Path(out_dir), obj["params_dir"], prefix)
-    for m in res.designs:
-        click.echo(f"  {shown_path(m.path)}")
-    click.echo(f"sample: {len(res.designs)} designs from {space.name} around {base_d.name} ({method}, seed {seed}), "
-               f"{res.draws} draws, {len(res.rejected)} rejected by the validation")
-    for n, rule in dz.rejection_reasons(res.rejected):
-        click.echo(f"  {n:6d} x {rule}")
+    drawn(res, "sample", f"{len(res.designs)} designs from {space.name} around {base_d.name} ({method}, seed {seed})")
 
 
 def _file_name(value: str | None) -> str | None:
