@@ -164,8 +164,8 @@ def test_local_workers_and_a_dask_cluster_give_the_same_bytes(tmp_path):
         assert name == "inline" or workers != {f"{os.uname().nodename}:{os.getpid()}"}
     assert runs["inline"]
     for name in ("pool", "dask"):
-        assert runs[name] == runs["inline"], differences(tmp_path / "inline", tmp_path / name,
-                                                         runs["inline"], runs[name])
+        assert runs[name] == runs["inline"], f"{name} against inline: " + differences(
+            tmp_path / "inline", tmp_path / name, runs["inline"], runs[name])
 
 
 def differences(a: Path, b: Path, ha: dict, hb: dict) -> str:
