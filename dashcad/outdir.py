@@ -49,13 +49,29 @@ def scratch_folder(out_dir: Path, name: str) -> Path:
 
 
 def leftovers(out_dir: Path, name: str) -> list[Path]:
-    """Temporary and set-aside folders of earlier builds of ``name`` (newest first)."""
-    pattern = re.compile(rf"^\.{re.escape(name)}\.(tmp|old|warm)-\d+$")
+    """Temporary and set-aside folders of earlier builds of ``name`` (newest first); a
+    rehearsal folder only once its process is gone (a running watcher builds in it
+    without the design's lock)."""
+    pattern = re.compile(rf"^\.{re.escape(name)}\.(tmp|old|warm)-(\d+)$")
     try:
-        found = [p for p in out_dir.iterdir() if pattern.match(p.name)]
+        found = [p for p in out_dir.iterdir()
+                 if (m := pattern.match(p.name)) and not (m.group(1) == "warm" and _alive(int(m.group(2))))]
     except OSError:
         return []
     return sorted(found, key=lambda p: (p.name.split(".")[-1].startswith("tmp"), _mtime(p)), reverse=True)
+
+
+def _alive(pid: int) -> bool:
+    """A process of that id is running (or a zombie: its folder is left to its parent)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
 
 
 def _mtime(p: Path) -> float:

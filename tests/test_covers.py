@@ -275,3 +275,6 @@ def test_the_fit_of_a_hull_that_holds_its_solid_matches_the_closed_form(contains
     assert got.outward_mm == pytest.approx(5.0, abs=1e-6 if contains else 0.05)
     same = fit([Manifold.cube([20, 20, 10]).hull()], Manifold.cube([20, 20, 10]), contains=contains)  # its own hull
     assert same.excess_pct == pytest.approx(0.0, abs=1e-9) and same.outward_mm == 0.0
+    for w in (2.0, 0.6):  # a nearly convex solid: a narrow slot under its hull's face stands w / 2 off
+        slotted = Manifold.cube([100, 100, 100]) - Manifold.cube([w, 20, 10]).translate([40, 40, 90])
+        assert fit([slotted.hull()], slotted, contains=contains).outward_mm == pytest.approx(w / 2, abs=1e-6)

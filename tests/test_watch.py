@@ -188,3 +188,12 @@ def test_a_rehearsal_leaves_the_output_folder_as_it_was_and_a_killed_ones_folder
         f.write("\n# a comment\n")
     res = build(load_design("w", params), opts)
     assert res.up_to_date and not stale.exists()
+    live = subprocess.Popen(["sleep", "60"])  # a running watcher's rehearsal is left alone
+    try:
+        busy = tmp_path / "out" / f".w.warm-{live.pid}"
+        (busy / "w").mkdir(parents=True)
+        assert build(load_design("w", params), opts).up_to_date and busy.exists()
+    finally:
+        live.kill()
+        live.wait()
+    assert build(load_design("w", params), opts).up_to_date and not busy.exists()

@@ -43,6 +43,20 @@ def check_target(path: str | os.PathLike, suffixes: tuple[str, ...] = (".yaml", 
     return p
 
 
+def _umask() -> int:
+    """The process's umask, read without changing it where Linux says it (setting it to
+    read it would affect files other threads create meanwhile)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def _read_only(folder: Path) -> bool:
     try:
         return bool(os.statvfs(folder).f_flag & os.ST_RDONLY)
@@ -60,9 +74,7 @@ def create_exclusive(path: Path, data: bytes) -> None:
         e.filename = None
         raise MachineError(describe_os_error(e, f"cannot write {shown_path(path)}")) from e
     try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.fchmod(fd, 0o666 & ~mask)  # mkstemp makes 0600: a data file is as readable as any other
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600: a data file is as readable as any other
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         try:

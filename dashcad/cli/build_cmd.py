@@ -96,10 +96,14 @@ class _Rebuild:
                 t0 = time.perf_counter()
                 warm(d, self.opts)
                 self.warm_s = time.perf_counter() - t0
-            self.passes += 1
-            return d, res
-        finally:
+        except KeyboardInterrupt:
+            raise  # still busy: the watch exits 130
+        except BaseException:
             self.busy = False
+            raise
+        self.busy = False
+        self.passes += 1
+        return d, res
 
 
 def _summary(d, res) -> None:

@@ -67,13 +67,12 @@ def fit(hulls: list[Manifold], solid: Manifold, spacing_mm: float = 0.2, max_sam
     """Measure ``hulls`` (convex solids) against ``solid``. One split gives the solid's
     part inside and outside the union; the union's part outside the solid is built only
     when the volumes say there is one. ``contains``: the hulls hold the solid by
-    construction (the convex hull of its own vertices): see :func:`containing_fit`."""
-    if contains:
-        return containing_fit(hulls, solid, spacing_mm, max_samples)
+    construction (the convex hull of its own vertices), so nothing of it lies outside
+    them and the split is skipped."""
     s = solid.as_original()
     u = Manifold.batch_boolean(list(hulls), OpType.Add).as_original()
     vs, vu = s.volume(), u.volume()
-    inside, missing = s.split(u)
+    inside, missing = (s, Manifold()) if contains else s.split(u)
     out_vol = max(0.0, vu - inside.volume())
     outside = u - s if out_vol > EXACT * vs else Manifold()
     args = (spacing_mm, max_samples)
@@ -81,28 +80,6 @@ def fit(hulls: list[Manifold], solid: Manifold, spacing_mm: float = 0.2, max_sam
     in_mm, n_in = region_deviation(missing, s.original_id(), u, *args)
     pct = 100.0 / vs if vs > 0 else 0.0
     return Fit((vu - vs) * pct + 0.0, out_vol * pct, missing.volume() * pct, out_mm, in_mm, n_out + n_in)
-
-
-def containing_fit(hulls: list[Manifold], solid: Manifold, spacing_mm: float = 0.2,
-                   max_samples: int = 1500) -> Fit:
-    """The fit of hulls that hold ``solid`` whole (the convex hull of its own vertices),
-    without a boolean: nothing of the solid lies outside them, so the collision's excess
-    is the difference of the volumes, and every point of the union's surface lies on or
-    outside the solid, so its outward deviation is the largest distance from the union's
-    surface to the solid's (sampled: the union's corners, edge midpoints and 2x
-    ``max_samples`` points by area, each measured exactly)."""
-    u = Manifold.batch_boolean(list(hulls), OpType.Add)
-    vs, vu = solid.volume(), u.volume()
-    pct = 100.0 / vs if vs > 0 else 0.0
-    out_vol = max(0.0, vu - vs)
-    if out_vol <= EXACT * vs:  # the solid is its own hull
-        return Fit((vu - vs) * pct + 0.0, 0.0, 0.0, 0.0, 0.0, 0)
-    um, sm = u.to_mesh64(), solid.to_mesh64()
-    v, f = canonical_order(um.vert_properties[:, :3], um.tri_verts)
-    pts = surface_samples(v, f, spacing_mm, 2 * max_samples)
-    sv = np.asarray(sm.vert_properties[:, :3], dtype=np.float64)
-    out_mm = float(point_triangle_distance(pts, sv[np.asarray(sm.tri_verts, dtype=np.int64)]).max())
-    return Fit((vu - vs) * pct + 0.0, out_vol * pct, 0.0, out_mm, 0.0, len(pts))
 
 
 def solid64(vertices: np.ndarray, faces: np.ndarray) -> Manifold:

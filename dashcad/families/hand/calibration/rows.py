@@ -177,7 +177,8 @@ def rows_from_table(table: Table, *, with_motors: bool = True, joint_units: str 
         what = "[0, 1]" if joint_units == "norm" else f"{j}'s range [{lo:.4g}, {hi:.4g}] {joint_units} (the model's)"
         problems += range_problems(J[:, k:k + 1], lines, (j,), 0.0, 1.0, what, TOL, V[:, k:k + 1])
     M = None
-    if with_motors and (motor_units == "norm" or not problems):  # ticks and angles need each row's finger
+    unknown_finger = any("finger" in pr.columns for pr in problems)
+    if with_motors and (motor_units == "norm" or not unknown_finger):  # ticks and angles need each row's finger
         M, more = _motors(V[:, 4:7], finger, lines, motor_units, drive)
         problems += more
     if problems:
