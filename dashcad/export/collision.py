@@ -183,7 +183,7 @@ def load_entry(path: Path, key: str) -> list[tuple[np.ndarray, np.ndarray]]:
     return hulls_of(cachefile.load(path, KIND, FORMAT, key))
 
 
-FIT_FORMAT = 2  # bump when Fit's fields or the deviation measurement change
+FIT_FORMAT = 3  # bump when Fit's fields or the deviation measurement change
 FIT_KIND = "fit"
 
 
