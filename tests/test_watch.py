@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -197,3 +198,27 @@ def test_a_rehearsal_leaves_the_output_folder_as_it_was_and_a_killed_ones_folder
         live.kill()
         live.wait()
     assert build(load_design("w", params), opts).up_to_date and not busy.exists()
+
+
+@pytest.mark.slow
+def test_ctrl_c_while_the_watcher_builds_exits_130(tmp_path):
+    """Ctrl-C during a pass (here the rehearsal of an up-to-date design) is an interrupted
+    build: exit 130, no scratch folder left; while idle it is the normal end (exit 0)."""
+    params = tmp_path / "params"
+    params.mkdir()
+    (params / "w.yaml").write_text((PARAMS / "v7.yaml").read_text())
+    shutil.copytree(TEMPLATES, tmp_path / "templates")
+    env = dict(os.environ, DASHCAD_CACHE=str(tmp_path / "cache"))
+    base = [sys.executable, "-m", "dashcad", "--params", str(params), "build", "w", "--out", str(tmp_path / "out"),
+            "--collision", "hull", "-q"]
+    subprocess.run(base, env=env, check=True, capture_output=True, cwd=tmp_path)
+    proc = subprocess.Popen([*base, "--watch", "--interval", "0.05"], env=env, stderr=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL, text=True, cwd=tmp_path)
+    try:
+        assert "watching" in proc.stderr.readline()
+        time.sleep(0.3)  # the first pass finds it up to date and rehearses it (about a second)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        rest = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 130, rest
+    assert "Traceback" not in rest and not list((tmp_path / "out").glob(".w.warm-*"))
