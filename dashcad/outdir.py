@@ -31,6 +31,7 @@ from pathlib import Path
 
 from dashcad.errors import DashcadError
 from dashcad.faults import checkpoint
+from dashcad.paths import pid_alive
 
 
 class Busy(DashcadError):
@@ -55,23 +56,10 @@ def leftovers(out_dir: Path, name: str) -> list[Path]:
     pattern = re.compile(rf"^\.{re.escape(name)}\.(tmp|old|warm)-(\d+)$")
     try:
         found = [p for p in out_dir.iterdir()
-                 if (m := pattern.match(p.name)) and not (m.group(1) == "warm" and _alive(int(m.group(2))))]
+                 if (m := pattern.match(p.name)) and not (m.group(1) == "warm" and pid_alive(int(m.group(2))))]
     except OSError:
         return []
     return sorted(found, key=lambda p: (p.name.split(".")[-1].startswith("tmp"), _mtime(p)), reverse=True)
-
-
-def _alive(pid: int) -> bool:
-    """A process of that id is running (or a zombie: its folder is left to its parent)."""
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (PermissionError, OverflowError):
-        return True
-    return True
 
 
 def _mtime(p: Path) -> float:

@@ -127,3 +127,14 @@ def describe_os_error(e: OSError, doing: str) -> str:
     }
     fix = fixes.get(e.errno, "check the folder and run again")
     return f"{doing}{where}: {e.strerror or e}\n  fix:  {fix}"
+
+
+def pid_alive(pid: int) -> bool:
+    """A process of that id exists (one we may not signal counts; an impossible id does not)."""
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError):
+        return False
+    except PermissionError:
+        return True
+    return True

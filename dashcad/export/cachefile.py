@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dashcad.paths import pid_alive
+
 META = "__meta__"
 MAGIC = b"DASHCAD1"  # then 32 bytes of SHA-256, then the npz
 MAX_ENTRY_BYTES = 256 * 1024 * 1024
@@ -83,16 +85,6 @@ def load(path: Path, kind: str, version: int, key: str) -> dict[str, np.ndarray]
     if meta.get("sha256") != digest(arrays):
         raise Damaged("its checksum does not match its contents")
     return arrays
-
-
-def pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def remove_stale_temps(folder: Path) -> None:

@@ -53,6 +53,7 @@ from dashcad.geometry.deviation import Fit, fit, solid64
 from dashcad.geometry.identity import canonical_hash
 from dashcad.geometry.primitives import hull
 from dashcad.geometry.solid import canonical_order
+from dashcad.paths import pid_alive
 
 FORMAT = 3  # bump when what is cached changes (2: entries carry a format record and a checksum;
 #             3: decomposed from meshes in canonical order, which CoACD's output depends on)
@@ -266,7 +267,7 @@ def remove_stale_temp() -> int:
     removed = 0
     for p in Path(tempfile.gettempdir()).glob(f"{TEMP_PREFIX}*-*"):
         pid = p.name[len(TEMP_PREFIX):].split("-", 1)[0]
-        if pid.isdigit() and int(pid) != os.getpid() and not cachefile.pid_alive(int(pid)):
+        if pid.isdigit() and int(pid) != os.getpid() and not pid_alive(int(pid)):
             shutil.rmtree(p, ignore_errors=True)
             removed += 1
     return removed
