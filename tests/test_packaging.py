@@ -38,6 +38,35 @@ def test_the_wheel_lists_every_package():
     assert cfg["package-data"]["dashcad.designs"] == cfg["package-data"]["dashcad.templates"] == ["*.yaml"]
 
 
+def test_the_constraints_pin_every_dependency_inside_its_range():
+    """constraints.txt (the versions CI and the README install) pins each dependency and
+    test extra of pyproject.toml to one version its range admits, and the installed version
+    is that one: a release outside the range (manifold3d 4.0 broke every build) cannot
+    reach CI, and the range cannot drift away from what CI tests."""
+    tomllib = pytest.importorskip("tomllib")
+    from importlib.metadata import version
+
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    wanted = [Requirement(r) for r in project["dependencies"] + project["optional-dependencies"]["test"]]
+    pins = {}
+    for line in (ROOT / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, _, v = line.partition("==")
+            pins[canonicalize_name(name)] = v.strip()
+    for req in wanted:
+        if req.marker is not None and not req.marker.evaluate():
+            continue
+        name = canonicalize_name(req.name)
+        assert name in pins, f"{req.name} is not pinned in constraints.txt"
+        assert req.specifier.contains(pins[name], prereleases=True), f"{req.name}=={pins[name]} is outside {req}"
+        have = version(req.name)
+        assert have == pins[name], (f"installed {req.name} {have} is not the pinned {pins[name]}: "
+                                    "reinstall with pip install -c constraints.txt -e '.[test]'")
+
+
 def test_shipped_designs_and_templates_are_package_data():
     assert {p.stem for p in shipped("designs").glob("*.yaml")} >= set(SHIPPED)
     assert {p.stem for p in shipped("templates").glob("*.yaml")} == {p.stem for p in TEMPLATES.glob("*.yaml")}
