@@ -1,6 +1,7 @@
 """Command-line values every command shares: finite numbers inside a stated range, and
 commands whose positional numbers may be negative (``dashcad delta ik delta-pp -5 3 58``).
-Used by the CLI and by the families' own commands."""
+Used by the CLI and by the families' own commands; ``CommandGroup`` tells the error handler
+which command failed."""
 
 from __future__ import annotations
 
@@ -63,3 +64,27 @@ class NumbersCommand(click.Command):
                 if nxt is not None:
                     options.append(nxt)
         return super().parse_args(ctx, options + ["--"] + positional)
+
+
+COMMAND_KEY = "dashcad.command"  # the command being run, in click's shared ctx.meta
+
+
+class CommandGroup(click.Group):
+    """A group that records the command it resolves, so an error caught at the top knows
+    which command failed (its output option, for the fix)."""
+
+    def resolve_command(self, ctx: click.Context, args):
+        name, cmd, rest = super().resolve_command(ctx, args)
+        ctx.meta[COMMAND_KEY] = cmd
+        return name, cmd, rest
+
+
+def output_option(cmd: click.Command | None) -> str | None:
+    """The command's output option as a fix names it (``--out DIR``, ``-o FILE``), or None."""
+    for p in getattr(cmd, "params", ()):
+        if isinstance(p, click.Option):
+            if "--out" in p.opts:
+                return "--out DIR"
+            if "--output" in p.opts:
+                return f"{min(p.opts, key=len)} FILE"
+    return None

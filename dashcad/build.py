@@ -156,6 +156,10 @@ def _target_files(manifest: dict, target: str) -> dict[str, str]:
     return {k: v for k, v in manifest.get("files", {}).items() if manifest.get("file_targets", {}).get(k) == target}
 
 
+def cannot_write(e: OSError, design: Design, out_dir: Path) -> str:
+    return describe_os_error(e, f"cannot write the build of {design.name} in {out_dir}", "--out DIR")
+
+
 def build(design: Design, opts: BuildOptions, progress: Progress | None = None) -> BuildResult:
     """Build ``design`` into ``opts.out_dir/<design>`` (or find it up to date)."""
     progress = progress or _quiet
@@ -173,7 +177,7 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
             if old is not None and not opts.force and all(t in _reusable(old, final, keys) for t in targets) \
                     and (not opts.report or _report_intact(old, final)):
                 return BuildResult(final, old, up_to_date=True)
-        raise MachineError(describe_os_error(e, f"cannot write the build of {design.name} in {out_dir}")) from e
+        raise MachineError(cannot_write(e, design, out_dir)) from e
     try:
         checkpoint("locked")
         notes = recover(out_dir, design.name, is_complete)
@@ -181,7 +185,7 @@ def build(design: Design, opts: BuildOptions, progress: Progress | None = None) 
         checkpoint("recovered")
         return _locked_build(design, opts, progress, final, keys, notes)
     except OSError as e:
-        raise MachineError(describe_os_error(e, f"cannot write the build of {design.name} in {out_dir}")) from e
+        raise MachineError(cannot_write(e, design, out_dir)) from e
     finally:
         lock.__exit__(None, None, None)
 

@@ -10,6 +10,7 @@ dashcad write outside its output folder.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import tempfile
@@ -106,27 +107,47 @@ def check_folder(path: str | os.PathLike, option: str = "--out") -> Path:
     return p
 
 
-def describe_os_error(e: OSError, doing: str) -> str:
-    """One line for an operating-system error, with what to do about it."""
+def describe_os_error(e: OSError, doing: str, option: str | None = None) -> str:
+    """One line for an operating-system error, with what to do about it. ``option`` is the
+    command's output option the fix may suggest (None: the command has none)."""
     import errno
     name = getattr(e, "filename", None)
     where = f" ({name})" if name and str(name) not in doing else ""
+    other = f"choose another folder ({option})" if option else "choose another folder"
     fixes = {
-        errno.ENOSPC: "free some disk space (or choose another --out / --cache) and run again",
+        errno.ENOSPC: f"free some disk space (or {other}) and run again",
         errno.EDQUOT: "free some space in your quota and run again",
-        errno.EACCES: "choose a folder you can write to (--out DIR), or fix its permissions",
-        errno.EPERM: "choose a folder you can write to (--out DIR), or fix its permissions",
-        errno.EROFS: "the file system is read-only: choose another folder (--out DIR)",
-        errno.ENOTDIR: "a part of the path is a file, not a folder: choose another folder (--out DIR)",
+        errno.EACCES: f"{other} that you can write to, or fix its permissions",
+        errno.EPERM: f"{other} that you can write to, or fix its permissions",
+        errno.EROFS: f"the file system is read-only: {other}",
+        errno.ENOTDIR: f"a part of the path is a file, not a folder: {other}",
         errno.EEXIST: "a file of that name is in the way: remove it or choose another folder",
         errno.EISDIR: "a folder of that name is in the way: remove it or choose another folder",
-        errno.ENOENT: "check the path: create its parent folder, or choose another folder (--out DIR)",
+        errno.ENOENT: f"check the path: create its parent folder, or {other}",
         errno.ENAMETOOLONG: "use a shorter path",
         errno.EMFILE: "too many open files: raise the limit (ulimit -n) and run again",
         errno.ENOMEM: "the machine is out of memory: close other programs and run again",
     }
     fix = fixes.get(e.errno, "check the folder and run again")
     return f"{doing}{where}: {e.strerror or e}\n  fix:  {fix}"
+
+
+def replace_atomically(path: Path, data: bytes) -> None:
+    """Put ``data`` at ``path`` whole or not at all: a temporary file beside it, then a
+    rename over it. On any failure the temporary file is removed and the error raised
+    (OSError), with no file name, so the caller names the file meant."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{os.urandom(4).hex()}.tmp")
+    try:
+        with open(tmp, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            e.filename = None
+        raise
 
 
 def pid_alive(pid: int) -> bool:

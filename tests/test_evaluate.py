@@ -248,6 +248,9 @@ def test_deterministic_for_a_seed_and_resumable(eval_root, tmp_path):
     # a fresh cache: the same numbers
     again = evaluate_design(design("v7"), opts(eval_root, cache=str(tmp_path / "b"), **kw), quiet, bench=small_bench())
     assert first["instances"] == again["instances"]
+    # all from the cache: it says so in the number of holds the first run simulated
+    cached = evaluate_design(design("v7"), opts(eval_root, cache=str(tmp_path / "b"), **kw), quiet, bench=small_bench())
+    assert cached["timing"]["episodes"] == 0 and cached["timing"]["cached_episodes"] == again["timing"]["episodes"] > 0
     # interrupted after the first instance: its results are kept, the rest recomputed, the same numbers
     store = next((tmp_path / "a" / "evaluate").iterdir())
     for f in store.glob("*cross3d*"):

@@ -8,6 +8,7 @@ import contextlib
 import dataclasses
 import errno
 import json
+import os
 import shutil
 import subprocess
 import threading
@@ -29,6 +30,7 @@ from dashcad.export import preview as pv
 from dashcad.export.preview import write_preview
 from dashcad.geometry.solid import arrays
 from dashcad.outdir import design_lock
+from dashcad.paths import replace_atomically
 
 BUILD = ["build", "v7", "--out", "out", "--collision", "hull", "--no-preview", "--no-report", "-q"]
 
@@ -374,6 +376,43 @@ def test_an_unwritable_cache_is_a_warning(tmp_path):
     assert pending.results()["l_shape0"].method == "coacd"
     [w] = pending.warnings
     assert "cannot write the CoACD cache" in w and "every build will re-run CoACD" in w and "--cache" in w
+
+
+class FullDisk:
+    """A file that opens but takes no bytes."""
+
+    def __init__(self, f):
+        self.f = f
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.f.close()
+
+    def write(self, data):
+        raise OSError(errno.ENOSPC, "No space left on device", self.f.name)
+
+
+@pytest.mark.parametrize("fails", ["write", "rename"])
+def test_a_failed_atomic_write_leaves_the_old_file_and_no_temporary_one(tmp_path, monkeypatch, fails):
+    """Every cache, design and check file goes through one writer: a failure while writing
+    or renaming leaves the old contents and no temporary file, and is raised unnamed (the
+    caller names the file it meant)."""
+    target = tmp_path / "entry.json"
+    target.write_bytes(b"old")
+    if fails == "write":  # the temporary file is created, then the disk is full
+        real_open = open
+        monkeypatch.setattr("builtins.open", lambda *a, **k: FullDisk(real_open(*a, **k)))
+    else:
+        monkeypatch.setattr(os, "replace", lambda *a: (_ for _ in ()).throw(OSError(errno.EIO, "I/O error", "x")))
+    with pytest.raises(OSError) as e:
+        replace_atomically(target, b"new")
+    monkeypatch.undo()
+    assert e.value.filename is None
+    assert target.read_bytes() == b"old" and sorted(p.name for p in tmp_path.iterdir()) == ["entry.json"]
+    replace_atomically(target, b"new")
+    assert target.read_bytes() == b"new" and sorted(p.name for p in tmp_path.iterdir()) == ["entry.json"]
 
 
 THUMB_CORRUPTIONS = ["zero-bytes", "truncated", "flipped-byte", "garbage", "other-key", "wrong-size", "wrong-type",

@@ -278,6 +278,11 @@ CASES = [
          ["cannot write", FIX]),
     Case("report-out-under-file", ["report", "v7", "--out", "out/afile/o"], 1, ["not a folder", FIX],
          {"out/afile": "x"}),
+    Case("synth-output-under-a-file", ["calibrate", "synth", "v7", "--rows", "5", "--noise", "0.01", "-o",
+                                       "out/afile/x.csv"], 1, ["not a folder", FIX], {"out/afile": "x"},
+         forbid=("--out",)),  # synth has -o, not --out: the fix must not send the user to an option it lacks
+    Case("export-urdf-output-under-a-file", ["export", "urdf", "v7", "--collision", "hull", "-o", "out/afile/x.urdf"],
+         1, ["afile", FIX], {"out/afile": "x"}, forbid=("--out DIR",)),
     Case("synth-on-coupons", ["calibrate", "synth", "parallelogram-coupons", "--rows", "5", "--noise", "0.01"], 2,
          ["nothing to calibrate", FIX]),
     Case("params-not-a-folder", ["--params", "pfile", "list"], 2, ["--params"], {"pfile": "x"}, params=False),

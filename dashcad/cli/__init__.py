@@ -15,6 +15,7 @@ import sys
 import click
 
 from dashcad import __version__, families
+from dashcad.argtypes import COMMAND_KEY, CommandGroup, output_option
 from dashcad.cli import (
     analysis_cmds,
     build_cmd,
@@ -58,7 +59,7 @@ def report(ctx: click.Context, message: str, code: int) -> None:
     ctx.exit(code)
 
 
-class DashcadGroup(click.Group):
+class DashcadGroup(CommandGroup):
     def invoke(self, ctx: click.Context):
         try:
             return super().invoke(ctx)
@@ -79,7 +80,8 @@ class DashcadGroup(click.Group):
         except MemoryError:
             report(ctx, "out of memory\n  fix:  close other programs, or build fewer designs at once", 1)
         except OSError as e:
-            report(ctx, describe_os_error(e, "the operating system refused"), 1)
+            option = output_option(ctx.meta.get(COMMAND_KEY))
+            report(ctx, describe_os_error(e, "the operating system refused", option), 1)
         except Exception as e:  # a bug: one line, the traceback on demand
             if os.environ.get("DASHCAD_DEBUG"):
                 raise

@@ -8,12 +8,13 @@ import inspect
 import click
 
 from dashcad import families
+from dashcad.argtypes import CommandGroup
 from dashcad.calibration.writeback import create_exclusive
 from dashcad.errors import DashcadError
 from dashcad.params.resolve import shown_path
 
 
-@click.group("calibrate")
+@click.group("calibrate", cls=CommandGroup)
 def calibrate_group() -> None:
     """Fit, store and apply calibrations of the models dashcad generates.
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from dashcad import __version__
+from dashcad.argtypes import CommandGroup
 from dashcad.build import BuildOptions
 from dashcad.cli.progress import built, collision_option
 from dashcad.errors import DashcadError
@@ -44,7 +45,7 @@ def built_sim(obj, design: str, build_dir: str, collision: str, cache_dir: str |
     return d, res.out, rel
 
 
-@click.group("export")
+@click.group("export", cls=CommandGroup)
 def export_group() -> None:
     """A design's simulation model for other tools: a ROS 2 package, a URDF with other mesh URIs."""
 

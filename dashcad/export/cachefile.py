@@ -12,12 +12,11 @@ import hashlib
 import io
 import json
 import os
-import uuid
 from pathlib import Path
 
 import numpy as np
 
-from dashcad.paths import pid_alive
+from dashcad.paths import pid_alive, replace_atomically
 
 META = "__meta__"
 MAGIC = b"DASHCAD1"  # then 32 bytes of SHA-256, then the npz
@@ -43,15 +42,7 @@ def save(path: Path, arrays: dict[str, np.ndarray], kind: str, version: int, key
     buf = io.BytesIO()
     np.savez(buf, **{META: np.array(json.dumps(meta, sort_keys=True))}, **arrays)
     body = buf.getvalue()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}-{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(MAGIC + hashlib.sha256(body).digest() + body)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    replace_atomically(path, MAGIC + hashlib.sha256(body).digest() + body)
 
 
 def load(path: Path, kind: str, version: int, key: str) -> dict[str, np.ndarray]:

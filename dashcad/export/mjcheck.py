@@ -22,6 +22,7 @@ from collections import OrderedDict
 from pathlib import Path
 
 from dashcad.mujoco_env import load_mujoco
+from dashcad.paths import replace_atomically
 
 TEXTURE_PX = 8
 KEEP = 2000  # distinct meshes kept per process (oldest dropped first)
@@ -46,9 +47,7 @@ def stored(path: Path) -> str:
     target = _kept.get(digest)
     if target is None or not target.is_file():
         target = _folder() / f"{digest}{path.suffix.lower()}"
-        tmp = target.with_suffix(".tmp")
-        tmp.write_bytes(data)
-        os.replace(tmp, target)
+        replace_atomically(target, data)
         _kept[digest] = target
         if len(_kept) > KEEP:
             _, old = _kept.popitem(last=False)

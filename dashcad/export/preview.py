@@ -92,7 +92,7 @@ def draw_tiles(tiles: list[Tile], path: Path, title: str, cache_dir: Path) -> li
         return draw_sheet(tiles, path, title, cache_dir)
     except Exception as e:  # noqa: BLE001 - only OpenGL and disk failures are translated
         if isinstance(e.__cause__, OSError):  # the picture could not be saved (a full disk...)
-            raise MachineError(describe_os_error(e.__cause__, "cannot write preview.png")) from e
+            raise MachineError(describe_os_error(e.__cause__, "cannot write preview.png", "--out DIR")) from e
         gl = opengl_failure(e)
         if gl is None:
             raise

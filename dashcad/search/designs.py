@@ -7,7 +7,6 @@ problems as comments."""
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import math
 import os
@@ -24,7 +23,7 @@ from dashcad import __version__
 from dashcad.errors import DashcadError, MachineError, ParamsError
 from dashcad.params import Design, problems_with
 from dashcad.params.resolve import SCHEMA_VERSION, params_dir
-from dashcad.paths import describe_os_error, safe_join
+from dashcad.paths import describe_os_error, replace_atomically, safe_join
 from dashcad.search import operators as op
 from dashcad.search.space import Space, load_space
 
@@ -75,16 +74,10 @@ def write_atomic(path: Path, text: str) -> bool:
             return False
     except OSError:
         pass
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
+        replace_atomically(path, data)
     except OSError as e:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        e.filename = None  # the message names the file meant, not the temporary one
-        raise MachineError(describe_os_error(e, f"cannot write {path}")) from e
+        raise MachineError(describe_os_error(e, f"cannot write {path}", "--out DIR")) from e
     return True
 
 

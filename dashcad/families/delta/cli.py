@@ -9,7 +9,7 @@ import math
 import click
 import numpy as np
 
-from dashcad.argtypes import Number, NumbersCommand
+from dashcad.argtypes import CommandGroup, Number, NumbersCommand
 from dashcad.errors import DashcadError
 from dashcad.families.delta.calibration.robot import robot_of
 from dashcad.families.delta.kinematics import (
@@ -79,7 +79,7 @@ def _unreachable(e) -> DashcadError:
                         "('dashcad delta workspace DESIGN' prints its extent)")
 
 
-@click.group("delta")
+@click.group("delta", cls=CommandGroup)
 def delta_group() -> None:
     """Kinematics of the compliant prismatic delta (mm)."""
 

@@ -47,6 +47,7 @@ from dashcad.families.hand.evaluate.scene import SceneOptions
 from dashcad.families.hand.evaluate.score import instance_score
 from dashcad.family import EvalOptions, Progress
 from dashcad.mujoco_env import load_mujoco
+from dashcad.paths import replace_atomically
 
 BENCH_VERSION = 2  # bump when what an episode simulates, how it is judged or how it is stored changes
 DEFAULT_BACKEND = "rollout"  # measured faster on 2 cores (README "Evaluate: speed")
@@ -134,13 +135,8 @@ class Store:
 
     def put(self, name: str, value) -> None:
         entry = {"format": self.FORMAT, "name": name, "sha256": _digest(value), "value": value}
-        try:
-            self.root.mkdir(parents=True, exist_ok=True)
-            tmp = self.root / f".{name}.{os.getpid()}.tmp"
-            tmp.write_text(json.dumps(entry, sort_keys=True))
-            os.replace(tmp, self.root / f"{name}.json")
-        except OSError:
-            pass  # an unwritable cache only costs time
+        with contextlib.suppress(OSError):  # an unwritable cache only costs time
+            replace_atomically(self.root / f"{name}.json", json.dumps(entry, sort_keys=True).encode())
 
 
 def _digest(value) -> str:
@@ -227,7 +223,8 @@ def evaluate_design(design, opts: EvalOptions, progress: Progress, scene: SceneO
 
 
 def planned(bench: Benchmark, seeds: int) -> int:
-    """Holds an instance may need (the progress bar's unit)."""
+    """Grasp and hold segments an instance may need (the progress bar's unit: the probes a
+    grasp that missed the object skips are counted as done)."""
     s = bench.search
     f = bench.force
     return s.candidates * (1 + len(s.probe_forces_n) * s.probe_directions) + seeds * f.levels * f.trials
@@ -239,7 +236,7 @@ class Tracker:
 
     def __call__(self, n: int) -> None:
         self.done += n
-        self.progress("episodes", min(self.done, self.total), self.total)
+        self.progress("grasps and holds", min(self.done, self.total), self.total)
 
 
 def run_instance(get_runner, store: Store, bench: Benchmark, name: str, scale: float, seeds, timing: Timing,
@@ -264,7 +261,7 @@ def run_instance(get_runner, store: Store, bench: Benchmark, name: str, scale: f
             got = evaluate_grasp(get_runner(), bench, name, scale, best, grasp, seed, timing, track)
             store.put(name_s, got)
         else:
-            timing.cached_holds += f.levels * f.trials
+            timing.cached_holds += scored_holds(bench, grasp)
             track(f.levels * f.trials)
         per_seed[str(seed)] = got
     cand = candidates(bench, object_instance(name, scale, bench.objects))[best]
@@ -300,6 +297,14 @@ def search(runner, bench: Benchmark, name: str, scale: float, timing: Timing, tr
     chosen = max(range(s.candidates), key=lambda c: (wins[c], grasps[c].links, -c))
     return {"grasps": [{"lift_state": list(g.lift_state), "links": g.links} for g in grasps],
             "probe_wins": wins, "probes": n_probe, "chosen": chosen}
+
+
+def scored_holds(bench: Benchmark, grasp: GraspResult) -> int:
+    """The hold episodes ``evaluate_grasp`` simulates for a grasp: one at no force (every
+    direction is the same episode), ``trials`` per other level; none if nothing holds."""
+    if grasp.links < MIN_GRASP_LINKS:
+        return 0
+    return sum(1 if mag == 0.0 else bench.force.trials for mag in force_levels(bench))
 
 
 def evaluate_grasp(runner, bench: Benchmark, name: str, scale: float, cand: int, grasp: GraspResult, seed: int,

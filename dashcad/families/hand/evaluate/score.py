@@ -121,10 +121,11 @@ def closing(reports: list[dict]) -> str:
                   + ", ".join(f"{v:.3f}" for v in r["score_per_seed"].values()) + ")") if len(seeds) > 1 else ""
         busy = t.get("machine_busy_pct")
         load = f", machine {busy['busy']:.0f} % busy, {busy['steal']:.0f} % stolen" if busy else ""
-        lines.append(f"{r['design']}: {t['episodes']} episodes in {t['wall_s']:.1f} s, {t['episodes_per_s']:.1f}/s, "
+        lines.append(f"{r['design']}: {t['grasp_segments']} grasps and {t['episodes']} hold episodes in "
+                     f"{t['wall_s']:.1f} s, {t['episodes_per_s']:.1f} holds/s, "
                      f"simulated {t['sim_to_wall']:.0f}x real time ({t['backend']}, {t['jobs']} jobs"
-                     f"{', ' + str(t['cached_episodes']) + ' cached' if t['cached_episodes'] else ''}"
-                     f"; load {t['load_avg_1min']:.1f}{load}); outcomes: {fails}{spread}")
+                     f"{', ' + str(t['cached_episodes']) + ' holds cached' if t['cached_episodes'] else ''}"
+                     f"; load {t['load_avg_1min']:.1f}{load}); the {sum(f.values())} scored trials: {fails}{spread}")
     lines.append("'all scales' is the design's score: the mean AUC over every instance (objects x scales)")
     lines.append(SCOPE_NOTE)
     return "\n".join(lines)
