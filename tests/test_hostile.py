@@ -282,7 +282,7 @@ CASES = [
                                        "out/afile/x.csv"], 1, ["not a folder", FIX], {"out/afile": "x"},
          forbid=("--out",)),  # synth has -o, not --out: the fix must not send the user to an option it lacks
     Case("export-urdf-output-under-a-file", ["export", "urdf", "v7", "--collision", "hull", "-o", "out/afile/x.urdf"],
-         1, ["afile", FIX], {"out/afile": "x"}, forbid=("--out DIR",)),
+         2, ["afile", "is a file, not a folder", FIX], {"out/afile": "x"}, forbid=("--out DIR",)),
     Case("synth-on-coupons", ["calibrate", "synth", "parallelogram-coupons", "--rows", "5", "--noise", "0.01"], 2,
          ["nothing to calibrate", FIX]),
     Case("params-not-a-folder", ["--params", "pfile", "list"], 2, ["--params"], {"pfile": "x"}, params=False),

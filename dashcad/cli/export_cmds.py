@@ -15,7 +15,7 @@ from dashcad.errors import DashcadError
 from dashcad.export.ros import NAME_RE, PackageInfo, package_name, robot_name, write_ros_package
 from dashcad.export.urdf import with_mesh_uri
 from dashcad.params.resolve import source_name
-from dashcad.paths import check_folder
+from dashcad.paths import check_folder, replace_atomically
 
 URI_RE = re.compile(r"^(file://(/.*/)?|package://[A-Za-z0-9_.-]+/)$")
 
@@ -83,6 +83,17 @@ def ros_cmd(obj, design, out_dir, name, maintainer, email, license_, build_dir, 
     click.echo(f"{d.name}: ROS 2 package {out} (ros2 launch {pkg} display.launch.py)")
 
 
+def check_output_path(path: Path) -> None:
+    """No existing part of the way to ``path`` is a file (missing folders are created; click
+    refuses a folder as the path itself)."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise DashcadError(f"cannot write '{path}': '{parent}' is a file, not a folder\n"
+                                   "  fix:  choose another path")
+            return
+
+
 @export_group.command("urdf")
 @click.argument("design")
 @click.option("--mesh-uri", default="file://", show_default=True,
@@ -100,11 +111,13 @@ def urdf_cmd(obj, design, mesh_uri, output, build_dir, collision, cache_dir, qui
     if not URI_RE.match(mesh_uri):
         raise DashcadError(f"--mesh-uri '{mesh_uri}' is not one of file://, file:///DIR/, package://NAME/\n"
                            "  fix:  e.g. --mesh-uri package://dash_v7_description/ or --mesh-uri file://")
+    if output:
+        check_output_path(Path(output))  # before the build: a path that cannot be written fails at once
     d, folder, rel = built_sim(obj, design, build_dir, collision, cache_dir, quiet)
     sim = (folder / rel).parent
     base = sim.resolve().as_uri() + "/" if mesh_uri == "file://" else mesh_uri
     scheme = mesh_uri.split(":", 1)[0]
     path = Path(output) if output else Path(build_dir) / f"{Path(rel).stem}.{scheme}.urdf"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(with_mesh_uri((folder / rel).read_text(encoding="utf-8"), base), encoding="utf-8")
+    replace_atomically(path, with_mesh_uri((folder / rel).read_text(encoding="utf-8"), base).encode("utf-8"))
     click.echo(f"{d.name}: {path}")

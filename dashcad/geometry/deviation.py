@@ -86,7 +86,7 @@ def solid64(vertices: np.ndarray, faces: np.ndarray) -> Manifold:
     """A solid from float64 arrays, without rounding them to float32."""
     v = np.array(vertices, dtype=np.float64, order="C")  # manifold3d takes writeable arrays only
     f = np.array(faces, dtype=np.uint64, order="C")
-    return Manifold(Mesh64(vert_properties=v, tri_verts=f, tolerance=0.0))
+    return Manifold(Mesh64(vert_properties=v, tri_verts=f))  # tolerance 0: no simplification
 
 
 def region_deviation(region: Manifold, src: int, dst: Manifold, spacing_mm: float,

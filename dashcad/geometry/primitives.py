@@ -5,10 +5,18 @@ from __future__ import annotations
 
 import math
 
+import manifold3d
 import numpy as np
 from manifold3d import CrossSection, JoinType, Manifold, OpType
 
 CHORD_MM = 0.6  # target chord length of circles
+# manifold3d 4.0 renamed the circle-resolution argument (circular_segments -> quality)
+_SEGMENTS_ARG = "quality" if hasattr(manifold3d, "CircularQuality") else "circular_segments"
+
+
+def resolution(n: int) -> dict[str, int]:
+    """The keyword that gives a circle, cylinder or round offset exactly ``n`` segments."""
+    return {_SEGMENTS_ARG: int(n)}
 
 
 def segments(diameter: float, minimum: int = 12) -> int:
@@ -22,7 +30,7 @@ def rounded_rect(width: float, height: float, radius: float, cx: float = 0.0, cy
     if r <= 1e-6:
         return CrossSection.square((width, height), center=True).translate((cx, cy))
     core = CrossSection.square((width - 2 * r, height - 2 * r), center=True)
-    return core.offset(r, JoinType.Round, circular_segments=segments(2 * r, 8) * 4).translate((cx, cy))
+    return core.offset(r, JoinType.Round, **resolution(segments(2 * r, 8) * 4)).translate((cx, cy))
 
 
 def with_holes(section: CrossSection, holes: list[tuple[float, float, float]]) -> CrossSection:
@@ -44,7 +52,7 @@ def box(x0: float, x1: float, y0: float, y1: float, z0: float, z1: float) -> Man
 
 
 def cylinder_z(diameter: float, z0: float, z1: float, x: float = 0.0, y: float = 0.0, n: int | None = None) -> Manifold:
-    return Manifold.cylinder(z1 - z0, diameter / 2, circular_segments=n or segments(diameter)).translate((x, y, z0))
+    return Manifold.cylinder(z1 - z0, diameter / 2, **resolution(n or segments(diameter))).translate((x, y, z0))
 
 
 def cylinder_between(a, b, diameter: float, n: int | None = None) -> Manifold:
@@ -61,14 +69,14 @@ def cylinder_between(a, b, diameter: float, n: int | None = None) -> Manifold:
     else:
         K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
         R = np.eye(3) + K + K @ K * ((1 - c) / (s * s))
-    cyl = Manifold.cylinder(length, diameter / 2, circular_segments=n or segments(diameter))
+    cyl = Manifold.cylinder(length, diameter / 2, **resolution(n or segments(diameter)))
     M = np.hstack([R, a.reshape(3, 1)])
     return cyl.transform(M.tolist())
 
 
 def cylinder_y(diameter: float, y0: float, y1: float, x: float, z: float) -> Manifold:
     """A cylinder along +y from y0 to y1 at (x, z)."""
-    cyl = Manifold.cylinder(y1 - y0, diameter / 2, circular_segments=segments(diameter))
+    cyl = Manifold.cylinder(y1 - y0, diameter / 2, **resolution(segments(diameter)))
     # rotate z -> y: (x, y, z) -> (x, -z, y) maps +z to +y after the flip below
     return cyl.rotate((-90.0, 0.0, 0.0)).translate((x, y0, z))
 

@@ -28,7 +28,7 @@ from dashcad.fabrication.part import UPRIGHT, Part, ThinRegion
 from dashcad.families.delta.layout import LegLayout, home_position, leg_layout, tip_ball_centre_mm
 from dashcad.families.delta.schema import DeltaParams, TipShape
 from dashcad.geometry.cover import Cover
-from dashcad.geometry.primitives import box, cylinder_z, difference, rounded_rect, union
+from dashcad.geometry.primitives import box, cylinder_z, difference, resolution, rounded_rect, union
 from dashcad.geometry.solid import check, transform
 
 ANGLES_DEG = (90.0, 210.0, 330.0)
@@ -76,7 +76,7 @@ def platform_outline(p: DeltaParams, lay: LegLayout) -> CrossSection:
     pts = [(r_c * math.cos(math.radians(a + 180.0)), r_c * math.sin(math.radians(a + 180.0))) for a in ANGLES_DEG]
     tri = CrossSection([pts])
     m = min(p.platform.margin_mm, r_in * 0.5)
-    return tri.offset(-m).offset(m, circular_segments=32)
+    return tri.offset(-m).offset(m, **resolution(32))
 
 
 def platform_pieces(p: DeltaParams, lay: LegLayout) -> list[tuple[str, Manifold]]:
@@ -140,7 +140,7 @@ def carriage_mount(p: DeltaParams) -> Manifold:
     slot = box(-lay.tail_w / 2 - c.clearance_mm, lay.tail_w / 2 + c.clearance_mm,
                -lay.depth / 2 - c.clearance_mm, lay.depth / 2 + c.clearance_mm,
                c.length_mm - slot_depth, c.length_mm + 1.0)
-    pin = Manifold.cylinder(dd + 2.0, c.screw_mm / 2, circular_segments=16).rotate((90.0, 0.0, 0.0))
+    pin = Manifold.cylinder(dd + 2.0, c.screw_mm / 2, **resolution(16)).rotate((90.0, 0.0, 0.0))
     pin = pin.translate((0.0, dd / 2 + 1.0, c.length_mm - slot_depth / 2))
     return check("carriage_mount", difference(body, [bore, slot, pin]))
 
@@ -150,7 +150,7 @@ def base_plate(p: DeltaParams) -> Manifold:
     rb = ks.actuator_spacing_mm / math.sqrt(3)
     bw, bt = p.actuator.body_mm
     reach = rb + max(bw, bt) / 2 + b.margin_mm
-    body = Manifold.cylinder(b.thickness_mm, reach, circular_segments=96)
+    body = Manifold.cylinder(b.thickness_mm, reach, **resolution(96))
     cuts = []
     for a in ANGLES_DEG:
         r = np.radians(a)

@@ -9,7 +9,7 @@ import numpy as np
 from manifold3d import JoinType
 
 from dashcad.families.hand.fingertips import FingertipShape
-from dashcad.geometry.primitives import hull, slab_points
+from dashcad.geometry.primitives import hull, resolution, slab_points
 
 
 def pad(p, start, z0: float, z1: float, t: float):
@@ -19,7 +19,7 @@ def pad(p, start, z0: float, z1: float, t: float):
         phi = math.radians(90.0 * k / 6)
         inset = r * (1 - math.cos(phi))
         z = z1 - r + r * math.sin(phi)
-        sec = start if inset < 1e-9 else start.offset(-inset, JoinType.Round, circular_segments=32)
+        sec = start if inset < 1e-9 else start.offset(-inset, JoinType.Round, **resolution(32))
         pts.append(slab_points(sec, z))
     return hull(np.vstack(pts))
 

@@ -34,6 +34,7 @@ from dashcad.geometry.primitives import (
     cylinder_z,
     difference,
     prism_z,
+    resolution,
     rounded_rect,
     segments,
     union,
@@ -60,7 +61,7 @@ def crease_slot(fl: FingerLayout, crease: CreaseLayout, z_centre: float) -> Mani
     parts = [box(-x, x, y_out, y_root - r, z0, z1), box(-x, x, y_out, y_root, z0 + r, z1 - r)]
     if r > 1e-6:
         for zc in (z0 + r, z1 - r):
-            c = Manifold.cylinder(2 * x, r, circular_segments=segments(2 * r)).rotate((0.0, 90.0, 0.0))
+            c = Manifold.cylinder(2 * x, r, **resolution(segments(2 * r))).rotate((0.0, 90.0, 0.0))
             parts.append(c.translate((-x, y_root - r, zc)))
     return union(parts)
 
@@ -88,7 +89,7 @@ def knot_hole(fl: FingerLayout, ch: Channel, z: float) -> Manifold:
     sign = 1.0 if d == "+x" else -1.0
     out = fl.half_w + 1.0
     def bore(dia, x_from):  # along x from |x_from| outward
-        c = Manifold.cylinder(out - x_from, dia / 2, circular_segments=segments(dia)).rotate((0.0, 90.0, 0.0))
+        c = Manifold.cylinder(out - x_from, dia / 2, **resolution(segments(dia))).rotate((0.0, 90.0, 0.0))
         c = c.translate((x_from, 0.0, 0.0))
         return (c if sign > 0 else c.mirror((1.0, 0.0, 0.0))).translate((0.0, ch.y, z))
     # the counterbore's floor stays a wall clear of the channel it joins (no knife edge)

@@ -30,6 +30,7 @@ from dashcad.geometry.primitives import (
     cylinder_z,
     difference,
     prism_y,
+    resolution,
     rounded_rect,
     union,
     with_holes,
@@ -152,7 +153,7 @@ def pulley(p: HandParams) -> Manifold:
         r = q.horn_bolt_pcd_mm / 2
         cuts.append(cylinder_z(q.horn_bolt_mm, -1.0, q.width_mm + 1.0, r * math.cos(ang), r * math.sin(ang)))
     # tie hole: radially through the core at mid-width, along x
-    tie = Manifold.cylinder(q.core_diameter_mm + 2, q.tie_hole_mm / 2, circular_segments=12)
+    tie = Manifold.cylinder(q.core_diameter_mm + 2, q.tie_hole_mm / 2, **resolution(12))
     cuts.append(tie.rotate((0.0, 90.0, 0.0)).translate((-q.core_diameter_mm / 2 - 1, 0.0, q.width_mm / 2)))
     return check("pulley", difference(body, cuts))
 
