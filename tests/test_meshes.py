@@ -34,6 +34,36 @@ def test_stl_is_one_valid_body(name, part):
     assert r.volume_mm3 == pytest.approx(pp.volume_mm3, rel=1e-4)  # float32 round trip
 
 
+def _with_a_sliver(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray, int]:
+    """``mesh`` with one face split so that a sliver stands on an edge: a new vertex 1e-4 mm
+    off the edge's midpoint, out of the face's plane (its normal is rounding). Still
+    watertight. Returns vertices, faces and the sliver's index."""
+    i = int(np.flatnonzero(np.abs(mesh.face_normals[:, 2]) > 0.99)[0])  # a face of the slab's top or bottom
+    v, f = mesh.vertices.copy(), mesh.faces.copy()
+    a, b, c = f[i]
+    m = (v[a] + v[b]) / 2 + 1e-4 * mesh.face_normals[i]
+    v = np.vstack([v, m])
+    k = len(v) - 1
+    f = np.vstack([[[a, k, c], [k, b, c], [a, b, k]], np.delete(f, i, axis=0)])
+    return v, f, 2
+
+
+def test_wall_thickness_measures_a_thin_slab_and_skips_slivers():
+    """A 0.3 mm slab measures 0.3 mm (at most 1/cos(25 deg) more, the cone) on its faces, a
+    10 mm cube 10 mm; a sliver triangle (no reliable normal) reports inf, and its
+    neighbours still measure the wall."""
+    slab = trimesh.creation.box((20.0, 20.0, 0.3))
+    t = wall_thickness(slab.vertices, slab.faces)
+    flat = np.abs(slab.face_normals[:, 2]) > 0.99
+    assert np.all((t[flat] >= 0.3 - 1e-6) & (t[flat] <= 0.3 / np.cos(np.radians(25.0)) + 1e-6))
+    cube = trimesh.creation.box((10.0, 10.0, 10.0))
+    assert np.allclose(np.sort(wall_thickness(cube.vertices, cube.faces)), 10.0 / np.cos(np.radians(25.0)), atol=0.6)
+    v, f, sliver = _with_a_sliver(slab)
+    assert trimesh.Trimesh(v, f, process=False).is_watertight
+    t = wall_thickness(v, f)
+    assert np.isinf(t[sliver]) and np.isfinite(t[:2]).all() and t[:2].max() <= 0.34
+
+
 @pytest.mark.parametrize("name, part", CASES)
 def test_no_wall_thinner_than_the_nozzle(name, part):
     p = design(name).params

@@ -155,7 +155,9 @@ def test_new_design_then_the_suites_design_checks_pass(tmp_path):
 @pytest.mark.slow
 def test_a_wheel_installed_outside_the_checkout_builds_v7(tmp_path):
     """Build a wheel, install it in a fresh venv in a temporary folder, then from another
-    folder: `dashcad list` shows the shipped designs, `dashcad build v7` builds them."""
+    folder: `dashcad list` shows the shipped designs, `dashcad build v7` builds them. The
+    venv takes the newest releases pyproject's ranges admit (not constraints.txt): what a
+    `pip install` gives a user today (manifold3d 4.x while the suite pins 3.5.5)."""
     dist = tmp_path / "dist"
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(ROOT)],
                        capture_output=True, text=True, timeout=600)

@@ -36,16 +36,25 @@ def report(vertices: np.ndarray, faces: np.ndarray) -> MeshReport:
                       len(m.decompose()), m.status().name)
 
 
+SLIVER_MM = 0.005  # a triangle whose inscribed circle is narrower than this has no reliable normal
+
+
 def wall_thickness(vertices: np.ndarray, faces: np.ndarray, cone_deg: float = 25.0, rays: int = 8,
                    eps: float = 1e-4) -> np.ndarray:
     """Local wall thickness at every face centre, as a shape-diameter estimate: the median
     distance to the opposite surface over a ray along the inward normal and ``rays`` more
     on a cone of ``cone_deg`` around it. A single ray would report near-zero thickness
     at every convex corner; the median of a cone does not, while a real thin wall (two
-    close parallel faces) still measures its thickness (times at most 1/cos(cone))."""
+    close parallel faces) still measures its thickness (times at most 1/cos(cone)).
+    Sliver triangles (inscribed diameter under ``SLIVER_MM``, e.g. three nearly collinear
+    points along a cylinder) report inf: their normal is rounding, not the surface's, and
+    the wall they sit on is measured from their neighbours."""
     import trimesh
 
     tm = trimesh.Trimesh(vertices=vertices, faces=faces, process=False)
+    tri = tm.triangles
+    perimeter = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).sum(axis=1)
+    sliver = 4.0 * tm.area_faces < SLIVER_MM * np.maximum(perimeter, 1e-12)  # 2 x inradius = 4 A / P
     n = -tm.face_normals
     a = np.where(np.abs(n[:, 0:1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
     u = np.cross(n, a)
@@ -62,4 +71,4 @@ def wall_thickness(vertices: np.ndarray, faces: np.ndarray, cone_deg: float = 25
         dist = np.linalg.norm(locs - all_o[idx], axis=1)
         keep = dist > 10 * eps
         np.minimum.at(d, idx[keep], dist[keep] + eps)
-    return np.median(d.reshape(len(dirs), len(origins)), axis=0)
+    return np.where(sliver, np.inf, np.median(d.reshape(len(dirs), len(origins)), axis=0))
