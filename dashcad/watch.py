@@ -29,7 +29,8 @@ Stamp = tuple[int, int, str] | None  # (mtime ns, size, sha256) or None: missing
 @dataclass(frozen=True)
 class Event:
     """One pass of the loop: ``built`` (``result``: the build's), ``failed`` (``error``:
-    what is wrong and how to fix it); ``changed``: the files that started it; ``seconds``:
+    what is wrong and how to fix it); ``changed``: the files that started it (none for the
+    first build); ``seconds``:
     from noticing the change to the end of the rebuild."""
 
     kind: str
@@ -71,18 +72,20 @@ def watch(design_file: Path, load: Callable[[], object], build: Callable[[object
     watched = [design_file]
     stamps = {p: stamp(p) for p in watched}
     pending: tuple[Path, ...] = (design_file,) if first else ()
+    initial = first  # the first build is no file's change: its event names none
     while keep_going():
         if pending:
             t0 = time.perf_counter()
+            changed, pending, initial = (() if initial else pending), pending, False
             stamps = {p: stamp(p, stamps.get(p)) for p in watched}  # what load() is about to read
             try:
                 design = load()
                 watched = list(dict.fromkeys([*sources(design), design_file]))
                 stamps = {p: stamps[p] if p in stamps else stamp(p) for p in watched}
                 result = build(design)
-                yield Event("built", pending, time.perf_counter() - t0, result=result)
+                yield Event("built", changed, time.perf_counter() - t0, result=result)
             except DashcadError as e:
-                yield Event("failed", pending, time.perf_counter() - t0, error=e.render())
+                yield Event("failed", changed, time.perf_counter() - t0, error=e.render())
             pending = ()
             continue
         sleep(interval_s)

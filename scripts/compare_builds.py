@@ -5,8 +5,10 @@
 
 Each commit is checked out into a temporary git worktree and built there with this
 interpreter (PYTHONPATH points at the worktree, so the installed dashcad is not used),
-with one shared CoACD cache. Prints, per design, the files that differ; manifest.json
-is compared key by key, so a renamed field shows as such. Exit code 1 if anything differs.
+with one shared CoACD cache. Prints, per design, the files that differ (a design that
+exists at one commit only is listed as such); manifest.json is compared key by key, so a
+renamed field shows as such. Exit code 1 if anything differs. The temporary folder is
+removed at the end.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -46,11 +49,21 @@ def build_all(tree: Path, out: Path, cache: Path) -> dict[str, dict[str, str]]:
         for p in sorted(root.rglob("*")):
             if p.is_file():
                 data = p.read_bytes()
-                if p.name == "manifest.json":  # template paths are absolute: compare them relative to the tree
-                    data = data.replace(str(tree).encode() + b"/", b"")
+                if p.name == "manifest.json":
+                    data = neutral_sources(data, tree)
                     p.write_bytes(data)
                 hashes[name][str(p.relative_to(root))] = hashlib.sha256(data).hexdigest()
     return hashes
+
+
+def neutral_sources(manifest: bytes, tree: Path) -> bytes:
+    """The manifest with its source paths in one form for every tree: absolute paths
+    relative to the tree, and the shipped-design names (an editable install ships this
+    checkout's params/, so the work tree's designs count as shipped and a worktree's do
+    not; that depends on the installation, not on the commit) as params-folder names."""
+    data = manifest.replace(str(tree).encode() + b"/", b"")
+    return data.replace(b'"<dashcad>/designs/', b'"<params>/').replace(b'"<dashcad>/templates/',
+                                                                       b'"<params>/../templates/')
 
 
 def _other_kind(path: Path) -> bool:
@@ -82,9 +95,20 @@ def main() -> int:
         for t in trees:
             if t != REPO:
                 subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(t)], capture_output=True)
+    try:
+        return report(a, b, tmp)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def report(a: dict, b: dict, tmp: Path) -> int:
     differ = 0
     for name in sorted(set(a) | set(b)):
-        fa, fb = a.get(name, {}), b.get(name, {})
+        if name not in a or name not in b:
+            differ += 1
+            print(f"{name:<24} only in {'the new tree' if name in b else 'the old tree'}")
+            continue
+        fa, fb = a[name], b[name]
         bad = sorted(k for k in set(fa) | set(fb) if fa.get(k) != fb.get(k))
         files = len(set(fa) | set(fb))
         if not bad:
@@ -92,7 +116,7 @@ def main() -> int:
             continue
         differ += 1
         print(f"{name:<24} {files:4d} files, {len(bad)} differ: {', '.join(bad[:8])}")
-        if "manifest.json" in bad:
+        if "manifest.json" in bad and "manifest.json" in fa and "manifest.json" in fb:
             ma = flat(json.loads((tmp / "out-old" / name / "manifest.json").read_text()))
             mb = flat(json.loads((tmp / "out-new" / name / "manifest.json").read_text()))
             for k in sorted(set(ma) | set(mb)):

@@ -57,7 +57,7 @@ def test_the_first_pass_builds_and_each_change_of_any_source_rebuilds(tmp_path):
     events, built, main, base = _run(tmp_path, [edit("d.yaml", "a: 2\n"), edit("base.yaml", "b: 2\n")])
     assert [e.kind for e in events] == ["built", "built", "built"]
     assert built == ["a: 1\nb: 1\n", "a: 2\nb: 1\n", "a: 2\nb: 2\n"]
-    assert [tuple(p.name for p in e.changed) for e in events] == [("d.yaml",), ("d.yaml",), ("base.yaml",)]
+    assert [tuple(p.name for p in e.changed) for e in events] == [(), ("d.yaml",), ("base.yaml",)]
 
 
 def test_a_burst_of_writes_is_built_once(tmp_path):
@@ -164,7 +164,7 @@ def test_a_users_design_is_watched_through_every_file_it_extends(tmp_path):
     events = list(watch(params / "mine.yaml", lambda: load_design("mine", params), built.append,
                         lambda d: [Path(p) for p in d.resolved.chain], 0.0, keep_going=lambda: not script.done,
                         sleep=script.sleep))
-    assert [(e.kind, tuple(p.name for p in e.changed)) for e in events] == [("built", ("mine.yaml",)),
+    assert [(e.kind, tuple(p.name for p in e.changed)) for e in events] == [("built", ()),
                                                                            ("built", ("v7.yaml",))]
 
 

@@ -65,15 +65,17 @@ def _watch(obj, design: str, opts: BuildOptions, interval: float, quiet: bool) -
                                interval):
             what = ", ".join(p.name for p in ev.changed)
             if ev.kind == "failed":
-                click.echo(f"error: {ev.error}\n  (still watching: fix {what} and save it)", err=True)
+                click.echo(f"error: {ev.error}\n  (still watching: fix {what or first.path.name} and save it)",
+                           err=True)
                 continue
             d, res = ev.result
             if not res.up_to_date:
                 _summary(d, res)
             ready, rebuild.warm_s = rebuild.warm_s, 0.0
             also = f"; ready for changes after {ready:.1f} s of rehearsal" if ready else ""
+            why = f"changed: {what}" if what else "first build"
             click.echo(f"{d.name}: {'up to date' if res.up_to_date else 'built'} in {ev.seconds - ready:.2f} s "
-                       f"(changed: {what}{also})", err=True)
+                       f"({why}{also})", err=True)
     except KeyboardInterrupt:
         click.echo("stopped watching", err=True)
         if rebuild.busy:
