@@ -313,8 +313,8 @@ CASES = [
     Case("build-a-device", ["build", "/dev/null"], 2, ["/dev/null", "not a regular file", FIX], params=False),
     Case("evaluate-json-in-proc", ["evaluate", "v7", "--json", "/proc/dashcad-x.json"], 1, ["cannot write", FIX]),
     Case("sample-file-is-a-folder", ["sample", "-n", "2", "--seed", "0", "--out", "out/d"], 1,
-         ["cannot write", "out/d/space-table7.1-lhs-s0-00044.yaml", "folder of that name", FIX],
-         {"out/d/space-table7.1-lhs-s0-00044.yaml/x": "x"}),
+         ["cannot write", "out/d/space-table7.1-lhs-n2-s0-00044.yaml", "folder of that name", FIX],
+         {"out/d/space-table7.1-lhs-n2-s0-00044.yaml/x": "x"}),
 ]
 
 

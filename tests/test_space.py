@@ -184,6 +184,20 @@ def test_sampled_designs_are_valid_reproducible_and_say_where_they_come_from(tmp
     assert dz.rejection_reasons(res.rejected)  # rejected draws are reported, never written
 
 
+@pytest.mark.parametrize("method", ["lhs", "uniform"])
+def test_samples_of_another_size_never_replace_a_design_with_other_parameters(tmp_path, method):
+    """A Latin hypercube's draws depend on n, so its names carry n; uniform draws do not
+    (draw k is the same point whatever n), so a larger run extends a smaller one. Either
+    way a second run into the same folder leaves every file of the first as it was."""
+    base = design("v5")
+    first = dz.sample_designs(SPACE, 4, 0, method, base, tmp_path, PARAMS)  # lhs: draw 40 of n = 4 and 6 differ
+    kept = {m.path: m.path.read_bytes() for m in first.designs}
+    second = dz.sample_designs(SPACE, 6, 0, method, base, tmp_path, PARAMS)
+    assert all(path.read_bytes() == data for path, data in kept.items())
+    shared = {m.path for m in first.designs} & {m.path for m in second.designs}
+    assert shared == (set() if method == "lhs" else {m.path for m in first.designs})
+
+
 def test_the_commands_write_designs_that_build(tmp_path):
     out = str(tmp_path / "d")
     r = run("mutate", "v7", "-n", "4", "--seed", "2", "--out", out)

@@ -58,7 +58,7 @@ def drawn(res: dz.Sampled, what: str, of: str) -> None:
               help="Latin hypercube or uniform sampling.")
 @click.option("--base", help="Design the samples extend (default: the space's base).")
 @click.option("--prefix", callback=lambda ctx, param, v: _file_name(v),
-              help="Name prefix of the files (default <space>-<method>-s<seed>).")
+              help="Name prefix of the files (default <space>-lhs-n<n>-s<seed>, or <space>-uniform-s<seed>).")
 @OUT
 @click.pass_obj
 def sample_cmd(obj, space_ref, count, seed, method, base, prefix, out_dir) -> None:

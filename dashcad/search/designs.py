@@ -145,14 +145,18 @@ def sample_designs(space: Space, n: int, seed: int, method: str, base: Design, f
                    pdir: str | Path | None = None, prefix: str | None = None, max_draws: int | None = None,
                    check: Checker | None = None, on_draw: Callable[[int, int], None] | None = None) -> Sampled:
     """``n`` valid designs sampled from ``space`` (seeded), written to ``folder`` as
-    ``<prefix>-<draw>.yaml``. A draw the validation rejects is reported, not written and
-    not counted. Draws come in rounds (a Latin hypercube each), sized by the acceptance
-    so far to fill the missing count; the first ``n`` valid draws are kept, so the same
-    seed gives the same designs whoever checks them (``check`` may run on workers)."""
+    ``<prefix>-<draw>.yaml`` (default prefix ``<space>-lhs-n<n>-s<seed>``, or
+    ``<space>-uniform-s<seed>``, whose draws do not depend on n). A draw the validation
+    rejects is reported, not written and not counted. Draws come in rounds (a Latin
+    hypercube each), sized by the acceptance so far to fill the missing count; the first
+    ``n`` valid draws are kept, so the same seed gives the same designs whoever checks
+    them (``check`` may run on workers)."""
     need_parameters(space, base)
     rng = np.random.default_rng(seed)
     check = check or (lambda pts: [check_point(space, x, base) for x in pts])
-    prefix = prefix or f"{space.name}-{method}-s{seed}"
+    # a Latin hypercube's draws depend on n (its strata): n in the name, so a run with
+    # another n never takes a name an earlier run gave other parameters
+    prefix = prefix or (f"{space.name}-lhs-n{n}-s{seed}" if method == "lhs" else f"{space.name}-{method}-s{seed}")
     limit = max_draws or max(1000, 50 * n)
     out = Sampled([], [], 0)
     while len(out.designs) < n:
