@@ -251,6 +251,7 @@ def test_benchmark_runs_and_incremental_builds_are_cheap():
     data = json.loads(out.stdout)
     steps = {(s["method"], s["step"]): s["seconds"] for s in data["steps"]}
     cold, warm = steps[("construct", "cold")], steps[("construct", "warm")]
-    assert warm < 1.5 and cold < 0.6 * steps[("coacd", "cold")]  # generous bounds on a shared machine
+    # ratios of steps of the same run, so a slower hour or a busy machine slows both sides
+    assert warm < 0.6 * cold and cold < 0.6 * steps[("coacd", "cold")], steps
     assert {r["pipeline"] for r in data["quality"]} == {"construct", "coacd", "hull"}
     assert all(r["method"] == "construct" for r in data["quality"] if r["pipeline"] == "construct")
