@@ -17,7 +17,7 @@ from click.testing import CliRunner
 from conftest import PARAMS, ROOT, TEMPLATES
 
 from dashcad.cli import cli
-from dashcad.designs import SHIPPED
+from dashcad.designs import SHIPPED, SHIPPED_SPACES
 from dashcad.params.resolve import list_designs, params_dir, shipped
 
 FAST_BUILD = ["--only", "print", "-q", "--no-preview"]
@@ -35,7 +35,9 @@ def test_the_wheel_lists_every_package():
     folders = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "dashcad").rglob("*.py")}
     assert set(cfg["packages"]) == folders | {"dashcad.designs", "dashcad.templates"}
     assert cfg["package-dir"] == {"dashcad.designs": "params", "dashcad.templates": "templates"}
-    assert cfg["package-data"]["dashcad.designs"] == cfg["package-data"]["dashcad.templates"] == ["*.yaml"]
+    assert cfg["package-data"]["dashcad.templates"] == ["*.yaml"]
+    # the designs: exactly the shipped ones, never a user's own file in params/
+    assert sorted(cfg["package-data"]["dashcad.designs"]) == sorted(f"{n}.yaml" for n in SHIPPED + SHIPPED_SPACES)
 
 
 def test_the_constraints_pin_every_dependency_inside_its_range():
@@ -166,6 +168,8 @@ def test_a_wheel_installed_outside_the_checkout_builds_v7(tmp_path):
     import zipfile
     names = zipfile.ZipFile(wheel).namelist()
     assert "dashcad/designs/v7.yaml" in names and "dashcad/templates/dash-hand.yaml" in names
+    designs = {n.split("/")[-1] for n in names if n.startswith("dashcad/designs/") and n.endswith(".yaml")}
+    assert designs == {f"{n}.yaml" for n in SHIPPED + SHIPPED_SPACES}  # a user's own params/ files stay out
     assert "dashcad/analysis/diff.py" in names and "dashcad/families/hand/fingertips/wedge.py" in names
     assert "dashcad/report/viewer.js" in names
     venv = tmp_path / "venv"
