@@ -83,18 +83,34 @@ def three_direction(azimuth: float, elevation: float) -> tuple[float, float, flo
     return float(x), float(z), float(-y)
 
 
+def view_basis(azimuth: float, elevation: float) -> np.ndarray:
+    """Columns: the picture's right, its up, and the direction from the subject to the eye."""
+    d = eye_direction(azimuth, elevation)
+    up = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.999 else np.array([0.0, 1.0, 0.0])
+    right = np.cross(up, d)
+    right /= np.linalg.norm(right)
+    return np.column_stack([right, np.cross(d, right), d])
+
+
+def framed_size(points: np.ndarray, azimuth: float, elevation: float, long_side: int,
+                most: float = 2.0) -> tuple[int, int]:
+    """(width, height) in pixels of a picture shaped like the points seen from these angles
+    (their extent across and up the view), the longer side ``long_side``, at most ``most``
+    times as long as the other: a tall hand gets a tall picture that it fills."""
+    q = _rows_times(np.asarray(points, dtype=float).reshape(-1, 3), view_basis(azimuth, elevation))
+    w, h = np.ptp(q[:, 0]), np.ptp(q[:, 1])
+    aspect = float(np.clip(w / h if h > 0 else 1.0, 1.0 / most, most))
+    short = int(2 * round(long_side * min(aspect, 1.0 / aspect) / 2))
+    return (long_side, short) if aspect >= 1.0 else (short, long_side)
+
+
 def fit_camera(points: np.ndarray, azimuth: float, elevation: float, fovy_deg: float = 45.0,
                aspect: float = 1.0, margin: float = 1.04) -> tuple[np.ndarray, float]:
     """(look-at point, distance) of a perspective camera at these angles that just fits
     every point (mm or m) in the picture: centred on the points' extent across the view,
     backed off until each is inside both half-angles, then ``margin`` further."""
     p = np.asarray(points, dtype=float).reshape(-1, 3)
-    d = eye_direction(azimuth, elevation)
-    up = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.999 else np.array([0.0, 1.0, 0.0])
-    right = np.cross(up, d)
-    right /= np.linalg.norm(right)
-    u = np.cross(d, right)
-    B = np.column_stack([right, u, d])
+    B = view_basis(azimuth, elevation)
     q = _rows_times(p, B)
     c = B @ ((q.min(axis=0) + q.max(axis=0)) / 2)
     r = _rows_times(p - c, B)
@@ -408,13 +424,14 @@ def choose_view(model: Model, qpos_deg: dict[str, float] | None = None) -> tuple
 
 def render_model(model: Model, qpos_deg: dict[str, float] | None = None, width: int = 800, height: int = 800,
                  azimuth: float | None = None, elevation: float | None = None, distance_scale: float = 1.0,
-                 part_colors: dict[str, tuple] | None = None) -> np.ndarray:
+                 part_colors: dict[str, tuple] | None = None, shaped: bool = False) -> np.ndarray:
     """A shaded, outlined picture of ``model`` at ``qpos_deg`` (joint -> deg or mm), framed
     to fill it; ``part_colors`` recolours the geoms of printed parts (part -> rgba). Without
-    angles, the camera is :func:`choose_view`'s (the fingers apart)."""
+    angles, the camera is :func:`choose_view`'s (the fingers apart). ``shaped``: the
+    picture takes the model's shape in the view (:func:`framed_size`), its longer side
+    the larger of width and height."""
     mujoco = _mujoco()
     m, d = _posed(model, qpos_deg)
-    m.vis.global_.offwidth, m.vis.global_.offheight = max(width, 640), max(height, 480)
     for lk in model.links if part_colors else ():
         for i, vis in enumerate(lk.visuals):
             if vis.part in part_colors:
@@ -425,9 +442,12 @@ def render_model(model: Model, qpos_deg: dict[str, float] | None = None, width: 
         az, el = choose_view(model, qpos_deg)
         azimuth = az if azimuth is None else azimuth
         elevation = el if elevation is None else elevation
+    points = _world_vertices(m, d, _visual_geoms(m))
+    if shaped:
+        width, height = framed_size(points, azimuth, elevation, max(width, height))
+    m.vis.global_.offwidth, m.vis.global_.offheight = max(width, 640), max(height, 480)
     cam = mujoco.MjvCamera()
-    lookat, dist = fit_camera(_world_vertices(m, d, _visual_geoms(m)), azimuth, elevation,
-                              float(m.vis.global_.fovy), width / height)
+    lookat, dist = fit_camera(points, azimuth, elevation, float(m.vis.global_.fovy), width / height)
     cam.lookat[:] = lookat
     cam.distance = dist * distance_scale
     cam.azimuth, cam.elevation = azimuth, elevation

@@ -166,8 +166,22 @@ def test_render_poses_headless(tmp_path):
         r = run("render", "v7", "--pose", pose, "-o", str(out), "--size", "320")
         assert r.exit_code == 0, r.output
         images[pose] = np.asarray(Image.open(out).convert("RGB")).astype(int)
-        assert images[pose].shape == (320, 320, 3) and images[pose].std() > 10  # not blank
-    assert np.abs(images["home"] - images["curl"]).mean() > 2  # the pose shows
+        h, w = images[pose].shape[:2]
+        assert max(h, w) == 320 and min(h, w) >= 160 and images[pose].std() > 10  # shaped like the hand, not blank
+    a, b = images["home"], images["curl"]
+    assert a.shape != b.shape or np.abs(a - b).mean() > 2  # the pose shows
+
+
+def test_a_picture_takes_the_shape_of_what_it_shows():
+    """A box 50 x 50 x 200 mm seen level is a picture twice as tall as wide (the most
+    allowed; it is four times); seen from above, square; a 200 x 100 slab from above,
+    twice as wide as tall."""
+    from dashcad.render import framed_size
+    corners = np.array(np.meshgrid([0, 1], [0, 1], [0, 1], indexing="ij")).reshape(3, -1).T.astype(float)
+    tall = corners * [50, 50, 200]
+    assert framed_size(tall, 0.0, 0.0, 320) == (160, 320)
+    assert framed_size(corners * [200, 200, 20], 0.0, -90.0, 320) == (320, 320)
+    assert sorted(framed_size(corners * [200, 100, 5], 0.0, -90.0, 320)) == [160, 320]
 
 
 def test_build_preview_is_a_picture(tmp_path):

@@ -77,7 +77,8 @@ def metrics_cmd(obj, designs, compare, as_json) -> None:
                                     "rebuild replaces whole).")
 @click.option("--pose", default="home", show_default=True,
               help="hand: home, curl, fist, spread, pinch; delta: home, reach, side, low, high.")
-@click.option("--size", default=900, show_default=True, type=click.IntRange(64, 4096))
+@click.option("--size", default=900, show_default=True, type=click.IntRange(64, 4096),
+              help="The picture's longer side, px (the other follows the model's shape in the view).")
 @click.option("--azimuth", type=Number(-360, 360, "deg"),
               help="Camera azimuth, deg (default: the view that shows the fingers apart).")
 @click.option("--elevation", type=Number(-90, 90, "deg"),
@@ -98,5 +99,5 @@ def render_cmd(obj, design, output, pose, size, azimuth, elevation) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         checked_png_path(str(path))
     session = d.family.session(d)
-    save_png(render_model(session.model(), session.pose_qpos(pose), size, size, azimuth, elevation), path)
+    save_png(render_model(session.model(), session.pose_qpos(pose), size, size, azimuth, elevation, shaped=True), path)
     click.echo(f"{d.name} ({pose}): {path}")
