@@ -115,7 +115,7 @@ def describe_os_error(e: OSError, doing: str, option: str | None = None) -> str:
     where = f" ({name})" if name and str(name) not in doing else ""
     other = f"choose another folder ({option})" if option else "choose another folder"
     fixes = {
-        errno.ENOSPC: f"free some disk space (or {other}) and run again",
+        errno.ENOSPC: f"free some disk space, or {other}, and run again",
         errno.EDQUOT: "free some space in your quota and run again",
         errno.EACCES: f"{other} that you can write to, or fix its permissions",
         errno.EPERM: f"{other} that you can write to, or fix its permissions",

@@ -28,8 +28,11 @@ REPO = Path(__file__).resolve().parents[1]
 def checkout(commit: str | None, where: Path) -> Path:
     if commit is None:
         return REPO
-    subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(where), commit],
-                   check=True, capture_output=True)
+    r = subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(where), commit],
+                       capture_output=True, text=True)
+    if r.returncode:
+        raise SystemExit(f"error: cannot check out {commit}: {r.stderr.strip().splitlines()[-1]}\n"
+                         "  fix:  give a commit, branch or tag of this repository")
     return where
 
 
@@ -86,18 +89,16 @@ def main() -> int:
     old = sys.argv[1]
     new = sys.argv[2] if len(sys.argv) > 2 else None
     tmp = Path(tempfile.mkdtemp(prefix="dashcad-compare-"))
-    cache = tmp / "cache"
-    trees = [checkout(old, tmp / "old"), checkout(new, tmp / "new")]
-    try:
-        a = build_all(trees[0], tmp / "out-old", cache)
-        b = build_all(trees[1], tmp / "out-new", cache)
+    trees = []
+    try:  # the worktrees and the temporary folder go, whatever happens (a failed checkout, Ctrl-C)
+        trees = [checkout(old, tmp / "old"), checkout(new, tmp / "new")]
+        a = build_all(trees[0], tmp / "out-old", tmp / "cache")
+        b = build_all(trees[1], tmp / "out-new", tmp / "cache")
+        return report(a, b, tmp)
     finally:
         for t in trees:
             if t != REPO:
                 subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(t)], capture_output=True)
-    try:
-        return report(a, b, tmp)
-    finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
 

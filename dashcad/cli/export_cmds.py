@@ -118,6 +118,5 @@ def urdf_cmd(obj, design, mesh_uri, output, build_dir, collision, cache_dir, qui
     base = sim.resolve().as_uri() + "/" if mesh_uri == "file://" else mesh_uri
     scheme = mesh_uri.split(":", 1)[0]
     path = Path(output) if output else Path(build_dir) / f"{Path(rel).stem}.{scheme}.urdf"
-    path.parent.mkdir(parents=True, exist_ok=True)
     replace_atomically(path, with_mesh_uri((folder / rel).read_text(encoding="utf-8"), base).encode("utf-8"))
     click.echo(f"{d.name}: {path}")

@@ -79,7 +79,8 @@ def load(path: Path, kind: str, version: int, key: str) -> dict[str, np.ndarray]
 
 
 def remove_stale_temps(folder: Path) -> None:
-    """Delete half-written entries (``.<key>.<pid>-<id>.tmp``) of processes that are gone."""
+    """Delete half-written entries (``.<file name>.<pid>-<id>.tmp``, as
+    :func:`dashcad.paths.replace_atomically` names them) of processes that are gone."""
     try:
         found = list(folder.glob(".*.tmp"))
     except OSError:
